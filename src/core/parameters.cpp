@@ -1,0 +1,130 @@
+// The schema of `isph run` parameter files: every key, its type, default, range and meaning.
+// This is the one list a user reads to know what a parameter file may contain (docs/PARAMETERS.md
+// is generated from it by `isph params`).
+#include "core/config.hpp"
+
+namespace isph {
+
+namespace {
+
+ParamSpec req(std::string key, ParamType t, std::string help) {
+  ParamSpec s;
+  s.key = std::move(key);
+  s.type = t;
+  s.help = std::move(help);
+  return s;
+}
+ParamSpec opt(std::string key, ParamType t, std::string help) {
+  auto s = req(std::move(key), t, std::move(help));
+  s.optional = true;
+  return s;
+}
+ParamSpec def(std::string key, ParamType t, ParamValue v, std::string help) {
+  auto s = req(std::move(key), t, std::move(help));
+  s.default_value = std::move(v);
+  return s;
+}
+ParamSpec ranged(ParamSpec s, std::optional<double> lo, std::optional<double> hi,
+                 bool lo_exclusive = false) {
+  s.min = lo;
+  s.max = hi;
+  s.min_exclusive = lo_exclusive;
+  return s;
+}
+ParamSpec choice(ParamSpec s, std::vector<std::string> c) {
+  s.choices = std::move(c);
+  return s;
+}
+
+Schema build() {
+  using T = ParamType;
+  Schema s;
+  // [run]
+  s.add(ranged(req("run.t_end", T::Float, "end time; a snapshot is always written there"), 0.0, {}));
+  s.add(def("run.threads", T::Int, int64_t{0}, "OpenMP threads (0: OMP_NUM_THREADS or all cores)"));
+  s.add(ranged(def("run.max_steps", T::Int, int64_t{0}, "stop after this many steps (0: no limit)"), 0.0, {}));
+  s.add(choice(def("run.units", T::String, std::string("dimensionless"), "unit system"),
+               {"dimensionless", "gadget"}));
+  s.add(ranged(def("run.hubble", T::Float, 0.7, "h for the gadget unit system"), 0.0, 10.0, true));
+  s.add(ranged(def("run.seed", T::Int, int64_t{42}, "random seed for generated initial conditions"), 0.0, {}));
+
+  // [ics]
+  s.add(opt("ics.file", T::String, "GADGET-layout HDF5 initial conditions"));
+  s.add(choice(opt("ics.problem", T::String, "built-in test problem"),
+               {"sod", "sedov", "gresho", "kelvin_helmholtz", "square", "noh", "uniform"}));
+  s.add(ranged(def("ics.resolution", T::Int, int64_t{32}, "particles per unit length of the lattice/glass (test problems)"), 4.0, 4096.0));
+  s.add(choice(def("ics.arrangement", T::String, std::string("lattice"), "particle arrangement of test problems"),
+               {"lattice", "glass"}));
+  s.add(ranged(def("ics.gamma", T::Float, 5.0 / 3.0, "adiabatic index of generated ICs"), 1.0, 3.0, true));
+  s.add(opt("ics.box_size", T::FloatOrVec3, "override the box size (scalar or [Lx, Ly, Lz])"));
+  s.add(opt("ics.periodic", T::Bool, "override periodicity of the ICs box"));
+  // Problem parameters (defaults reproduce the standard setups).
+  s.add(def("ics.sod.rho_left", T::Float, 1.0, "Sod: left density"));
+  s.add(def("ics.sod.p_left", T::Float, 1.0, "Sod: left pressure"));
+  s.add(def("ics.sod.rho_right", T::Float, 0.125, "Sod: right density"));
+  s.add(def("ics.sod.p_right", T::Float, 0.1, "Sod: right pressure"));
+  s.add(ranged(def("ics.sedov.energy", T::Float, 1.0, "Sedov: blast energy"), 0.0, {}, true));
+  s.add(ranged(def("ics.sedov.rho0", T::Float, 1.0, "Sedov: ambient density"), 0.0, {}, true));
+  s.add(ranged(def("ics.sedov.p0", T::Float, 1e-6, "Sedov: ambient pressure"), 0.0, {}, true));
+  s.add(ranged(def("ics.kelvin_helmholtz.amplitude", T::Float, 0.01, "KH: seed amplitude of v_y"), 0.0, {}));
+  s.add(ranged(def("ics.square.density_contrast", T::Float, 4.0, "square: inner/outer density"), 0.0, {}, true));
+  s.add(ranged(def("ics.glass_iterations", T::Int, int64_t{60}, "relaxation steps when making a glass"), 1.0, 100000.0));
+
+  // [output]
+  s.add(req("output.dir", T::String, "output directory"));
+  s.add(def("output.basename", T::String, std::string("snapshot"), "snapshot file prefix"));
+  s.add(ranged(def("output.snapshot_interval", T::Float, 0.0, "time between snapshots (0: only at t_end)"), 0.0, {}));
+  s.add(ranged(def("output.energy_interval", T::Float, 0.0, "time between energy.csv rows (0: every step)"), 0.0, {}));
+  s.add(ranged(def("output.log_interval", T::Int, int64_t{1}, "steps between progress lines"), 1.0, {}));
+
+  // [hydro]
+  s.add(choice(def("hydro.gradients", T::String, std::string("integral"),
+                   "gradient scheme: integral (ISPH, eqs. 5-15) or standard kernel gradients"),
+               {"integral", "standard"}));
+  s.add(ranged(def("hydro.neighbours", T::Int, int64_t{32}, "N_nn of eq. (2)"), 8.0, 1000.0));
+  s.add(ranged(def("hydro.neighbour_tolerance", T::Float, 1e-4, "relative tolerance on N_nn when solving eq. (2)"), 1e-10, 0.1));
+  s.add(choice(def("hydro.kernel", T::String, std::string("m4"), "SPH kernel"),
+               {"m4", "wendland_c2", "wendland_c4"}));
+  s.add(ranged(def("hydro.gamma", T::Float, 5.0 / 3.0, "adiabatic index"), 1.0, 3.0, true));
+  s.add(choice(def("hydro.viscosity", T::String, std::string("cd10"),
+                   "AV: cd10 (time-dependent, Cullen & Dehnen 2010) or constant (alpha = alpha_max)"),
+               {"cd10", "constant"}));
+  s.add(ranged(def("hydro.alpha_min", T::Float, 0.1, "floor of the AV parameter"), 0.0, 10.0));
+  s.add(ranged(def("hydro.alpha_max", T::Float, 1.5, "ceiling of the AV parameter"), 0.0, 10.0));
+  s.add(ranged(def("hydro.cd10_decay", T::Float, 0.1, "CD10 decay constant l (tau = h / (2 l v_sig))"), 0.0, 10.0, true));
+  s.add(def("hydro.balsara", T::Bool, true, "Balsara shear limiter f_i of eq. (20)"));
+  s.add(def("hydro.conduction", T::Bool, true, "artificial conduction, eqs. (22)-(23)"));
+  s.add(ranged(def("hydro.conduction_alpha", T::Float, 1.0, "alpha^C of eq. (22)"), 0.0, 10.0));
+  s.add(ranged(def("hydro.courant", T::Float, 0.3, "Courant factor: dt = C h / v_sig"), 0.0, 1.0, true));
+  s.add(ranged(def("hydro.isph_condition_max", T::Float, 1e8,
+                   "largest condition number of the rescaled tau matrix before falling back to the kernel gradient"), 1.0, {}));
+  s.add(ranged(def("hydro.min_entropy", T::Float, 0.0, "floor on A (0: none)"), 0.0, {}));
+
+  // [integrator]
+  s.add(ranged(def("integrator.dt_max", T::Float, 0.01, "largest time step (time bin 0)"), 0.0, {}, true));
+  s.add(ranged(def("integrator.max_bins", T::Int, int64_t{30}, "deepest time bin: dt_min = dt_max / 2^max_bins"), 0.0, 56.0));
+  s.add(ranged(def("integrator.acceleration_eta", T::Float, 0.3, "dt <= eta sqrt(h / |a|)"), 0.0, 10.0, true));
+  s.add(def("integrator.limiter", T::Bool, true, "neighbour time-step limiter (Saitoh & Makino 2009)"));
+  s.add(ranged(def("integrator.limiter_ratio", T::Int, int64_t{4}, "largest ratio of neighbour time steps"), 2.0, 1024.0));
+  s.add(def("integrator.global_steps", T::Bool, false, "all particles share the smallest time step"));
+
+  // [potential]: external static potentials
+  s.add(choice(def("potential.type", T::String, std::string("none"), "external static potential"),
+               {"none", "point_mass", "plummer", "nfw", "hernquist"}));
+  s.add(ranged(def("potential.mass", T::Float, 1.0, "mass (point, Plummer, Hernquist) or M200 (NFW)"), 0.0, {}, true));
+  s.add(ranged(def("potential.scale", T::Float, 1.0, "Plummer/Hernquist scale length, NFW r_s"), 0.0, {}, true));
+  s.add(ranged(def("potential.concentration", T::Float, 5.0, "NFW concentration r200/r_s"), 0.0, {}, true));
+  s.add(def("potential.center", T::Vec3, Vec3{0, 0, 0}, "centre of the potential"));
+  s.add(ranged(def("potential.softening", T::Float, 0.0, "softening of the point mass"), 0.0, {}));
+  s.add(ranged(def("potential.timestep_eta", T::Float, 0.05, "dt <= eta * dynamical time at the particle's radius"), 0.0, 10.0, true));
+  return s;
+}
+
+}  // namespace
+
+const Schema& run_schema() {
+  static const Schema s = build();
+  return s;
+}
+
+}  // namespace isph

@@ -1,0 +1,23 @@
+# Each test executable names the ISPH modules it links (isph_core, isph_tree, isph_hydro,
+# isph_io, isph_ics, isph_integrate, or isph_lib for all). validate_* tests are long runs,
+# labelled "validate" and run by `make validate`, not by `make test`.
+file(GLOB ISPH_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(isph_test_support STATIC ${ISPH_TEST_SUPPORT} ${CMAKE_CURRENT_SOURCE_DIR}/support_anchor.cpp)
+target_link_libraries(isph_test_support PUBLIC isph_core GTest::gtest)
+target_include_directories(isph_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+function(isph_test name)
+  cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} isph_test_support GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE ISPH_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    ISPH_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  if(name MATCHES "^validate_")
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS validate TIMEOUT 3600)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 900)
+  endif()
+endfunction()
+
+isph_test(test_kernels LIBS isph_core)
+isph_test(test_config  LIBS isph_core)
