@@ -15,7 +15,7 @@ const char* part_type_name(int type) {
 }
 
 void GasFields::resize(std::size_t n) {
-  for (auto* v : {&h, &rho, &omega, &entropy, &dentropy_dt, &pressure, &sound_speed, &alpha,
+  for (auto* v : {&h, &rho, &omega, &entropy, &entropy_pred, &vpx, &vpy, &vpz, &dentropy_dt, &pressure, &sound_speed, &alpha,
                   &div_v, &div_v_old, &curl_x, &curl_y, &curl_z, &balsara, &v_sig, &alpha_loc,
                   &du_dt_cond})
     v->resize(n, 0.0);
@@ -64,7 +64,8 @@ void Particles::permute(std::size_t first, std::span<const uint32_t> perm) {
   if (first < n_gas()) {
     if (first + perm.size() > n_gas())
       throw std::logic_error("Particles::permute: permutation crosses the gas range");
-    for (auto* v : {&gas.h, &gas.rho, &gas.omega, &gas.entropy, &gas.dentropy_dt, &gas.pressure,
+    for (auto* v : {&gas.h, &gas.rho, &gas.omega, &gas.entropy, &gas.entropy_pred, &gas.vpx,
+                    &gas.vpy, &gas.vpz, &gas.dentropy_dt, &gas.pressure,
                     &gas.sound_speed, &gas.alpha, &gas.div_v, &gas.div_v_old, &gas.curl_x,
                     &gas.curl_y, &gas.curl_z, &gas.balsara, &gas.v_sig, &gas.alpha_loc,
                     &gas.du_dt_cond})

@@ -25,7 +25,9 @@ struct GasFields {
   std::vector<double> h;            // smoothing length, eq. (2)
   std::vector<double> rho;          // density, eq. (1)
   std::vector<double> omega;        // grad-h term Omega_i, eq. (4)
-  std::vector<double> entropy;      // entropic function A_i, P = A rho^gamma
+  std::vector<double> entropy;      // entropic function A_i, P = A rho^gamma (at the last kick)
+  std::vector<double> entropy_pred; // A_i predicted to the current time (used by the hydro loops)
+  std::vector<double> vpx, vpy, vpz;  // velocity predicted to the current time (hydro loops)
   std::vector<double> dentropy_dt;  // dA/dt, eq. (21)
   std::vector<double> pressure;     // P_i
   std::vector<double> sound_speed;  // c_i

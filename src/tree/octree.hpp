@@ -73,9 +73,14 @@ struct NeighbourList {
   std::size_t size() const { return offset.empty() ? 0 : offset.size() - 1; }
 };
 
-// Gather lists for points 0..n-1 with radius[i] (OpenMP parallel, deterministic order).
-NeighbourList build_gather_lists(const Octree& tree, const double* radius);
-// Symmetric lists: j is a neighbour of i if |x_ij| < max(radius_i, radius_j).
-NeighbourList build_symmetric_lists(const Octree& tree, const double* radius);
+// Gather lists: list k holds the points j with |x_j - x_i| < radius[i], i = targets[k]
+// (targets empty: all points, k = i). OpenMP parallel; each list sorted by index, so the result
+// is deterministic whatever the thread count. The point itself is included.
+NeighbourList build_gather_lists(const Octree& tree, const double* radius,
+                                 std::span<const uint32_t> targets = {});
+// Symmetric lists: j is a neighbour of i if |x_ij| < max(radius_i, radius_j); needs
+// tree.set_radii(radius) first. Same layout and ordering guarantees as build_gather_lists.
+NeighbourList build_symmetric_lists(const Octree& tree, const double* radius,
+                                    std::span<const uint32_t> targets = {});
 
 }  // namespace isph::tree
