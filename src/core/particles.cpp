@@ -38,6 +38,7 @@ void Particles::resize(const std::array<std::size_t, kNumTypes>& counts) {
   id.resize(n, 0);
   time_bin.resize(n, 0);
   ti_begin.resize(n, 0);
+  ti_end.resize(n, 0);
   gas.resize(counts[0]);
 }
 
@@ -61,6 +62,7 @@ void Particles::permute(std::size_t first, std::span<const uint32_t> perm) {
   permute_range(time_bin, first, perm, tb);
   std::vector<int64_t> ti;
   permute_range(ti_begin, first, perm, ti);
+  permute_range(ti_end, first, perm, ti);
   if (first < n_gas()) {
     if (first + perm.size() > n_gas())
       throw std::logic_error("Particles::permute: permutation crosses the gas range");

@@ -58,6 +58,7 @@ struct Particles {
   std::vector<uint64_t> id;
   std::vector<int8_t> time_bin;    // dt_i = dt_max / 2^bin
   std::vector<int64_t> ti_begin;   // integer time of the start of the particle's current step
+  std::vector<int64_t> ti_end;     // integer time of its end (shortened by the time-step limiter)
   std::array<std::size_t, kNumTypes> count{};  // particles per type, in storage order
 
   GasFields gas;
