@@ -21,3 +21,4 @@ endfunction()
 
 isph_test(test_kernels LIBS isph_core)
 isph_test(test_config  LIBS isph_core)
+isph_test(test_tree LIBS isph_tree)

@@ -7,8 +7,10 @@
 //
 // Indices returned by queries are point indices 0..n-1 of the arrays passed to build().
 // Periodic dimensions use the minimum image; open dimensions have no wrap.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -47,6 +49,19 @@ class Octree {
   // All points j with |x_j - p| < max(radius, r_j) (needs set_radii). Appends to out.
   void query_symmetric(const Vec3& p, double radius, std::vector<uint32_t>& out) const;
 
+  // Allocation-free visitors (same sets as query_radius / query_symmetric, visited in tree
+  // order): fn(uint32_t j, const Vec3& d, double d2) with d = x_j - p (minimum image) and
+  // d2 = |d|^2. No radius check here (the caller checks radius <= max_radius()).
+  template <class Fn>
+  void for_each_in_radius(const Vec3& p, double radius, Fn&& fn) const;
+  template <class Fn>
+  void for_each_symmetric(const Vec3& p, double radius, Fn&& fn) const;
+  // Largest radius allowed by the minimum image (0.5 * smallest periodic length; +inf if open).
+  double max_radius() const { return max_radius_; }
+  // Tree slot -> point index (identity when the points were given in Morton order).
+  bool identity_order() const { return identity_; }
+  bool has_radii() const { return pr_ != nullptr; }
+
   std::size_t size() const { return n_; }
   const Box& box() const { return box_; }
   const std::vector<Node>& nodes() const { return nodes_; }
@@ -60,7 +75,78 @@ class Octree {
   Box box_;
   int leaf_size_ = 12;
   std::vector<Node> nodes_;
+
+  // Coordinates and radii in tree order: the caller's arrays when identity_, else copies.
+  const double *px_ = nullptr, *py_ = nullptr, *pz_ = nullptr, *pr_ = nullptr;
+  std::vector<double> cx_, cy_, cz_, cr_;
+  std::vector<uint32_t> idx_;  // tree slot -> point index (empty when identity_)
+  bool identity_ = true;
+  double wl_[3] = {0, 0, 0};   // periodic length per dim (0 if open)
+  double hl_[3] = {0, 0, 0};   // half periodic length (+inf if open)
+  double gl_[3] = {0, 0, 0};   // periodic length for node distances (+inf if open)
+  double max_radius_ = std::numeric_limits<double>::infinity();
+
+  void copy_to_tree_order();
+  void refit_bounds();
+  void refit_radii();
+  // Squared minimum-image distance from p to the AABB of node nd.
+  double node_dist2(const Node& nd, const Vec3& p) const {
+    double s = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double a = nd.lo[k] - p[k], b = p[k] - nd.hi[k];
+      double d = std::min(std::max(a, b), gl_[k] + std::min(a, b));
+      d = std::max(d, 0.0);
+      s += d * d;
+    }
+    return s;
+  }
+  double wrap_sep(double d, int k) const {
+    d = d > hl_[k] ? d - wl_[k] : d;
+    return d < -hl_[k] ? d + wl_[k] : d;
+  }
+  template <bool Sym, class Fn>
+  void visit(const Vec3& p, double radius, Fn&& fn) const;
 };
+
+template <bool Sym, class Fn>
+void Octree::visit(const Vec3& p, double radius, Fn&& fn) const {
+  if (nodes_.empty()) return;
+  const double r2 = radius * radius;
+  int32_t stack[512];
+  int sp = 0;
+  stack[sp++] = 0;
+  const Node* nodes = nodes_.data();
+  while (sp > 0) {
+    const Node& nd = nodes[stack[--sp]];
+    const double nr = Sym ? std::max(radius, nd.r_max) : radius;
+    if (node_dist2(nd, p) >= nr * nr) continue;
+    if (nd.child < 0) {
+      const uint32_t e = nd.first + nd.count;
+      for (uint32_t k = nd.first; k < e; ++k) {
+        const Vec3 d{wrap_sep(px_[k] - p.x, 0), wrap_sep(py_[k] - p.y, 1),
+                     wrap_sep(pz_[k] - p.z, 2)};
+        const double d2 = d.x * d.x + d.y * d.y + d.z * d.z;
+        double lim2 = r2;
+        if constexpr (Sym) {
+          const double rr = std::max(radius, pr_[k]);
+          lim2 = rr * rr;
+        }
+        if (d2 < lim2) fn(identity_ ? k : idx_[k], d, d2);
+      }
+    } else {
+      for (int32_t c = nd.n_children - 1; c >= 0; --c) stack[sp++] = nd.child + c;
+    }
+  }
+}
+
+template <class Fn>
+void Octree::for_each_in_radius(const Vec3& p, double radius, Fn&& fn) const {
+  visit<false>(p, radius, fn);
+}
+template <class Fn>
+void Octree::for_each_symmetric(const Vec3& p, double radius, Fn&& fn) const {
+  visit<true>(p, radius, fn);
+}
 
 // Compressed neighbour lists (CSR): the neighbours of point i are
 // index[offset[i] .. offset[i+1]).
