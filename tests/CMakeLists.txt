@@ -22,3 +22,10 @@ endfunction()
 isph_test(test_kernels LIBS isph_core)
 isph_test(test_config  LIBS isph_core)
 isph_test(test_tree LIBS isph_tree)
+isph_test(test_io LIBS isph_io)
+# yt 4.1.4 (Debian's /usr/bin/python3) loads a snapshot written by test_io's YtFixture test.
+add_test(NAME yt_write_snapshot COMMAND test_io --gtest_filter=YtFixture.WriteLattice)
+set_tests_properties(yt_write_snapshot PROPERTIES FIXTURES_SETUP yt_snapshot)
+add_test(NAME yt_load_snapshot
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/yt_load.py ${PROJECT_BINARY_DIR}/yt_test_snapshot.hdf5)
+set_tests_properties(yt_load_snapshot PROPERTIES FIXTURES_REQUIRED yt_snapshot TIMEOUT 600)

@@ -1,0 +1,552 @@
+#include "io/snapshot.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <regex>
+#include <vector>
+
+#include "core/error.hpp"
+#include "io/hdf5.hpp"
+
+namespace isph {
+namespace {
+
+using h5::File;
+using h5::Group;
+
+// ---------------------------------------------------------------------------------------------
+// The one table that drives both writing and reading.
+enum class Kind { F64, U64, I8, I64, U8 };
+
+// Unit exponents of a field in code length / mass / velocity, and the comoving a-exponent
+// (GADGET-4 convention). `entropy` adds the dimensions of A = P / rho^gamma (times `entropy`).
+struct Dims {
+  double l = 0, m = 0, v = 0, a = 0;
+  double entropy = 0;
+};
+
+struct FieldDef {
+  const char* name;
+  bool gas_only;
+  int ncomp;
+  Kind kind;
+  Dims dims;
+  void* (*column)(Particles&, int comp);  // the std::vector<T> of component `comp`
+};
+
+#define COL(expr) [](Particles& p, int c) -> void* { (void)c; return &(expr); }
+
+const std::vector<FieldDef>& field_table() {
+  static const std::vector<FieldDef> t = {
+      {"Coordinates", false, 3, Kind::F64, {1, 0, 0, 1}, COL(c == 0 ? p.x : c == 1 ? p.y : p.z)},
+      {"Velocities", false, 3, Kind::F64, {0, 0, 1, 0.5}, COL(c == 0 ? p.vx : c == 1 ? p.vy : p.vz)},
+      {"Masses", false, 1, Kind::F64, {0, 1, 0, 0}, COL(p.mass)},
+      {"ParticleIDs", false, 1, Kind::U64, {}, COL(p.id)},
+      {"Acceleration", false, 3, Kind::F64, {-1, 0, 2, 0}, COL(c == 0 ? p.ax : c == 1 ? p.ay : p.az)},
+      {"Potential", false, 1, Kind::F64, {0, 0, 2, 0}, COL(p.potential)},
+      {"Softening", false, 1, Kind::F64, {1, 0, 0, 1}, COL(p.softening)},
+      {"TimeBin", false, 1, Kind::I8, {}, COL(p.time_bin)},
+      {"TiBegin", false, 1, Kind::I64, {}, COL(p.ti_begin)},
+      {"Density", true, 1, Kind::F64, {-3, 1, 0, -3}, COL(p.gas.rho)},
+      {"SmoothingLength", true, 1, Kind::F64, {1, 0, 0, 1}, COL(p.gas.h)},
+      {"Entropy", true, 1, Kind::F64, {0, 0, 0, 0, 1}, COL(p.gas.entropy)},
+      {"ViscosityAlpha", true, 1, Kind::F64, {}, COL(p.gas.alpha)},
+      {"VelocityDivergence", true, 1, Kind::F64, {-1, 0, 1, 0}, COL(p.gas.div_v)},
+      {"VelocityCurl", true, 3, Kind::F64, {-1, 0, 1, 0},
+       COL(c == 0 ? p.gas.curl_x : c == 1 ? p.gas.curl_y : p.gas.curl_z)},
+      {"Omega", true, 1, Kind::F64, {}, COL(p.gas.omega)},
+      {"EntropyRate", true, 1, Kind::F64, {-1, 0, 1, 0, 1}, COL(p.gas.dentropy_dt)},
+      {"Pressure", true, 1, Kind::F64, {-3, 1, 2, -3}, COL(p.gas.pressure)},
+      {"SoundSpeed", true, 1, Kind::F64, {0, 0, 1, 0}, COL(p.gas.sound_speed)},
+      {"VelocityDivergenceOld", true, 1, Kind::F64, {-1, 0, 1, 0}, COL(p.gas.div_v_old)},
+      {"BalsaraFactor", true, 1, Kind::F64, {}, COL(p.gas.balsara)},
+      {"SignalVelocity", true, 1, Kind::F64, {0, 0, 1, 0}, COL(p.gas.v_sig)},
+      {"ViscosityAlphaLocal", true, 1, Kind::F64, {}, COL(p.gas.alpha_loc)},
+      {"ISPHInverseTau", true, 6, Kind::F64, {-2, 0, 0, -2}, COL(p.gas.c[c])},
+      {"ISPHFallback", true, 1, Kind::U8, {}, COL(p.gas.isph_fallback)},
+      {"ConductionRate", true, 1, Kind::F64, {-1, 0, 3, 0}, COL(p.gas.du_dt_cond)},
+  };
+  return t;
+}
+#undef COL
+
+const Dims kInternalEnergyDims{0, 0, 2, 0};
+
+// GADGET-4 unit attributes: physical cgs = value * to_cgs * h^h_scaling * a^a_scaling, with
+// to_cgs built from the h-free units (UnitLength_in_cm = code length * h, etc.).
+void write_unit_attrs(const Group& g, const std::string& name, const Dims& d,
+                      const SnapshotMeta& meta) {
+  const Group o = g.open_object(name);
+  const double gm = meta.gamma;
+  const double l = d.l + d.entropy * (3 * gm - 3), m = d.m + d.entropy * (1 - gm),
+               v = d.v + d.entropy * 2;
+  const UnitSystem& u = meta.units;
+  const double L = u.length_cm * u.hubble, M = u.mass_g * u.hubble, V = u.velocity_cm_s;
+  const double a = meta.comoving ? d.a + d.entropy * (3 * gm - 3) : 0.0;
+  o.write_attr<double>("a_scaling", a);
+  o.write_attr<double>("h_scaling", u.hubble == 1 && u.name != "gadget" ? 0.0 : -(l + m));
+  o.write_attr<double>("length_scaling", l);
+  o.write_attr<double>("mass_scaling", m);
+  o.write_attr<double>("velocity_scaling", v);
+  o.write_attr<double>("to_cgs", std::pow(L, l) * std::pow(M, m) * std::pow(V, v));
+}
+
+template <class T>
+void write_field(const Group& g, const FieldDef& f, Particles& p, std::size_t off, std::size_t n,
+                 const SnapshotMeta& meta) {
+  std::vector<T> buf(n * f.ncomp);
+  for (int c = 0; c < f.ncomp; ++c) {
+    const auto& col = *static_cast<std::vector<T>*>(f.column(p, c));
+    for (std::size_t i = 0; i < n; ++i) buf[i * f.ncomp + c] = col[off + i];
+  }
+  g.write_dataset<T>(f.name, buf, f.ncomp);
+  write_unit_attrs(g, f.name, f.dims, meta);
+}
+
+template <class T>
+void read_field(const Group& g, const FieldDef& f, Particles& p, std::size_t off, std::size_t n) {
+  const std::vector<T> buf = g.read_dataset<T>(f.name, n, f.ncomp);
+  for (int c = 0; c < f.ncomp; ++c) {
+    auto& col = *static_cast<std::vector<T>*>(f.column(p, c));
+    for (std::size_t i = 0; i < n; ++i) col[off + i] = buf[i * f.ncomp + c];
+  }
+}
+
+template <class F>
+void dispatch(Kind k, F&& f) {
+  switch (k) {
+    case Kind::F64: f(double{}); break;
+    case Kind::U64: f(uint64_t{}); break;
+    case Kind::I8: f(int8_t{}); break;
+    case Kind::I64: f(int64_t{}); break;
+    case Kind::U8: f(uint8_t{}); break;
+  }
+}
+
+std::string type_group(int k) { return "PartType" + std::to_string(k); }
+
+// ---------------------------------------------------------------------------------------------
+// Header reading (shared by ICs and restarts).
+struct Header {
+  std::array<uint64_t, kNumTypes> this_file{}, total{};
+  std::array<double, kNumTypes> mass_table{};
+  double time = 0, redshift = 0;
+  std::vector<double> box_size{0.0};  // 1 or 3 entries
+  int num_files = 1;
+  double omega0 = 0, omega_lambda = 0, hubble_param = 1;
+};
+
+template <class T>
+std::array<T, kNumTypes> per_type(const Group& h, const std::string& name, bool required) {
+  std::array<T, kNumTypes> out{};
+  if (!h.has_attr(name)) {
+    if (required) h.fail("attribute " + name, "missing attribute");
+    return out;
+  }
+  const std::vector<T> v = h.read_attr_array<T>(name);
+  if (v.empty() || v.size() > kNumTypes)
+    h.fail("attribute " + name, "has " + std::to_string(v.size()) + " entries, expected 1..6 (one per particle type)");
+  std::copy(v.begin(), v.end(), out.begin());
+  return out;
+}
+
+Header read_header(const File& f) {
+  const Group h = f.root().open_group("Header");
+  Header hd;
+  hd.this_file = per_type<uint64_t>(h, "NumPart_ThisFile", true);
+  hd.total = per_type<uint64_t>(h, "NumPart_Total", false);
+  if (!h.has_attr("NumPart_Total")) hd.total = hd.this_file;
+  const auto high = per_type<uint64_t>(h, "NumPart_Total_HighWord", false);
+  for (int k = 0; k < kNumTypes; ++k) hd.total[k] += high[k] << 32;
+  hd.mass_table = per_type<double>(h, "MassTable", false);
+  hd.time = h.has_attr("Time") ? h.read_attr<double>("Time") : 0.0;
+  hd.redshift = h.has_attr("Redshift") ? h.read_attr<double>("Redshift") : 0.0;
+  if (h.has_attr("BoxSize")) {
+    hd.box_size = h.read_attr_array<double>("BoxSize");
+    if (hd.box_size.size() != 1 && hd.box_size.size() != 3)
+      h.fail("attribute BoxSize", "expected a scalar or a 3-vector");
+    for (double b : hd.box_size)
+      if (!std::isfinite(b) || b < 0) h.fail("attribute BoxSize", "must be finite and >= 0");
+  }
+  if (h.has_attr("NumFilesPerSnapshot")) {
+    hd.num_files = h.read_attr<int32_t>("NumFilesPerSnapshot");
+    if (hd.num_files < 1) h.fail("attribute NumFilesPerSnapshot", "must be >= 1");
+  }
+  if (h.has_attr("Omega0")) hd.omega0 = h.read_attr<double>("Omega0");
+  if (h.has_attr("OmegaLambda")) hd.omega_lambda = h.read_attr<double>("OmegaLambda");
+  if (h.has_attr("HubbleParam")) hd.hubble_param = h.read_attr<double>("HubbleParam");
+  for (int k = 0; k < kNumTypes; ++k)
+    if (!std::isfinite(hd.mass_table[k]) || hd.mass_table[k] < 0)
+      h.fail("attribute MassTable", "entry " + std::to_string(k) + " is negative or not finite");
+  return hd;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Validation of the particle data once read.
+void check_finite(const std::string& file, const std::string& what, const std::vector<double>& v,
+                  std::size_t off, std::size_t n, const Particles& p, const char* comp = nullptr) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(v[off + i]))
+      throw InputError(file, what, std::string("particle ") + std::to_string(i) + " (ID " +
+                                       std::to_string(p.id[off + i]) + ")" +
+                                       (comp ? std::string(" component ") + comp : "") +
+                                       " is " + std::to_string(v[off + i]) + " (NaN/Inf)");
+}
+
+void validate(const std::string& file, const Particles& p, bool check_h) {
+  static const char* axis[3] = {"x", "y", "z"};
+  for (int k = 0; k < kNumTypes; ++k) {
+    const std::size_t off = p.offset(k), n = p.count[k];
+    if (n == 0) continue;
+    const std::string g = type_group(k) + "/";
+    for (int c = 0; c < 3; ++c) {
+      const auto& x = c == 0 ? p.x : c == 1 ? p.y : p.z;
+      check_finite(file, g + "Coordinates", x, off, n, p, axis[c]);
+      check_finite(file, g + "Velocities", c == 0 ? p.vx : c == 1 ? p.vy : p.vz, off, n, p, axis[c]);
+      if (!p.box.periodic[c]) continue;
+      const double L = p.box.length[c];
+      for (std::size_t i = 0; i < n; ++i)
+        if (!(x[off + i] >= 0 && x[off + i] < L))
+          throw InputError(file, g + "Coordinates",
+                           "particle " + std::to_string(i) + " (ID " + std::to_string(p.id[off + i]) +
+                               ") has " + axis[c] + " = " + std::to_string(x[off + i]) +
+                               ", outside the periodic box [0, " + std::to_string(L) + ")");
+    }
+    for (std::size_t i = 0; i < n; ++i)
+      if (!(p.mass[off + i] > 0) || !std::isfinite(p.mass[off + i]))
+        throw InputError(file, g + "Masses",
+                         "particle " + std::to_string(i) + " (ID " + std::to_string(p.id[off + i]) +
+                             ") has mass " + std::to_string(p.mass[off + i]) + " (must be > 0 and finite)");
+  }
+  if (check_h)
+    for (std::size_t i = 0; i < p.n_gas(); ++i)
+      if (!(p.gas.h[i] > 0) || !std::isfinite(p.gas.h[i]))
+        throw InputError(file, "PartType0/SmoothingLength",
+                         "particle " + std::to_string(i) + " (ID " + std::to_string(p.id[i]) +
+                             ") has h = " + std::to_string(p.gas.h[i]) + " (must be > 0 and finite)");
+  std::vector<std::pair<uint64_t, std::size_t>> ids(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) ids[i] = {p.id[i], i};
+  std::sort(ids.begin(), ids.end());
+  for (std::size_t i = 1; i < ids.size(); ++i)
+    if (ids[i].first == ids[i - 1].first) {
+      int k = 0;
+      while (k + 1 < kNumTypes && ids[i].second >= p.offset(k + 1)) ++k;
+      throw InputError(file, type_group(k) + "/ParticleIDs",
+                       "duplicate particle ID " + std::to_string(ids[i].first) +
+                           " (particles " + std::to_string(ids[i - 1].second) + " and " +
+                           std::to_string(ids[i].second) + " in storage order)");
+    }
+}
+
+void apply_box(const std::string& file, const Header& hd, const ReadOptions& opt, Box& box) {
+  for (int c = 0; c < 3; ++c) {
+    const double bs = hd.box_size.size() == 3 ? hd.box_size[c] : hd.box_size[0];
+    if (bs > 0) box.length[c] = bs;
+    box.periodic[c] = bs > 0;
+  }
+  if (opt.box_size) box.length = *opt.box_size;
+  if (opt.periodic) box.periodic = {*opt.periodic, *opt.periodic, *opt.periodic};
+  for (int c = 0; c < 3; ++c) {
+    const double bs = hd.box_size.size() == 3 ? hd.box_size[c] : hd.box_size[0];
+    if (box.periodic[c] && !(bs > 0) && !opt.box_size)
+      throw InputError(file, "Header/BoxSize",
+                       "a periodic box was requested but BoxSize is 0 and no box size was given");
+    if (!(box.length[c] > 0) || !std::isfinite(box.length[c]))
+      throw InputError(file, "Header/BoxSize", "box lengths must be positive and finite");
+  }
+}
+
+// The files of a (possibly multi-file) snapshot.
+std::vector<std::string> snapshot_files(const std::string& path, int num_files) {
+  if (num_files == 1) return {path};
+  static const std::regex re(R"(^(.*)\.([0-9]+)\.hdf5$)");
+  std::smatch m;
+  if (!std::regex_match(path, m, re))
+    throw InputError(path, "Header/NumFilesPerSnapshot",
+                     "is " + std::to_string(num_files) +
+                         " but the file name is not of the form <name>.<k>.hdf5");
+  std::vector<std::string> files;
+  for (int i = 0; i < num_files; ++i) files.push_back(m[1].str() + "." + std::to_string(i) + ".hdf5");
+  return files;
+}
+
+}  // namespace
+
+// =============================================================================================
+void write_snapshot(const std::string& path, const Particles& pc, const SnapshotMeta& meta) {
+  Particles& p = const_cast<Particles&>(pc);  // the table's accessors are non-const; only read
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  try {
+    File f = File::create(tmp);
+    const Group& root = f.root();
+
+    const Group h = root.create_group("Header");
+    std::array<uint64_t, kNumTypes> counts{};
+    for (int k = 0; k < kNumTypes; ++k) counts[k] = p.count[k];
+    const std::array<uint32_t, kNumTypes> zeros32{};
+    const std::array<double, kNumTypes> zerosd{};
+    h.write_attr_array<uint64_t>("NumPart_ThisFile", counts);
+    h.write_attr_array<uint64_t>("NumPart_Total", counts);
+    h.write_attr_array<uint32_t>("NumPart_Total_HighWord", zeros32);
+    h.write_attr_array<double>("MassTable", zerosd);
+    h.write_attr<double>("Time", meta.time);
+    h.write_attr<double>("Redshift", meta.redshift);
+    const Box& b = p.box;
+    if (!b.any_periodic()) h.write_attr<double>("BoxSize", 0.0);
+    else if (b.length[0] == b.length[1] && b.length[1] == b.length[2])
+      h.write_attr<double>("BoxSize", b.length[0]);
+    else {
+      const std::array<double, 3> l{b.length[0], b.length[1], b.length[2]};
+      h.write_attr_array<double>("BoxSize", l);
+    }
+    h.write_attr<int32_t>("NumFilesPerSnapshot", 1);
+    h.write_attr<double>("Omega0", meta.omega0);
+    h.write_attr<double>("OmegaLambda", meta.omega_lambda);
+    h.write_attr<double>("HubbleParam", meta.hubble_param);
+    for (const char* flag : {"Flag_Sfr", "Flag_Cooling", "Flag_StellarAge", "Flag_Metals", "Flag_Feedback"})
+      h.write_attr<int32_t>(flag, 0);
+    h.write_attr<int32_t>("Flag_DoublePrecision", 1);
+    h.write_attr_string("Code", kCodeVersion);
+
+    // GADGET-4 keeps the unit system in "Parameters" (h-free: lengths are UnitLength_in_cm / h).
+    const Group par = root.create_group("Parameters");
+    const UnitSystem& u = meta.units;
+    par.write_attr<double>("UnitLength_in_cm", u.length_cm * u.hubble);
+    par.write_attr<double>("UnitMass_in_g", u.mass_g * u.hubble);
+    par.write_attr<double>("UnitVelocity_in_cm_per_s", u.velocity_cm_s);
+    par.write_attr<int32_t>("ComovingIntegrationOn", meta.comoving ? 1 : 0);
+    par.write_attr<double>("HubbleParam", meta.hubble_param);
+    par.write_attr<double>("Omega0", meta.omega0);
+    par.write_attr<double>("OmegaLambda", meta.omega_lambda);
+    // Attributes live in the object header (64 KiB limit): long text goes to a uint8 dataset.
+    if (meta.used_parameters.size() < 32768) {
+      par.write_attr_string("used_parameters_toml", meta.used_parameters);
+    } else {
+      const auto* c = reinterpret_cast<const uint8_t*>(meta.used_parameters.data());
+      par.write_dataset<uint8_t>("used_parameters_toml", {c, meta.used_parameters.size()});
+    }
+
+    const Group is = root.create_group("ISPH");
+    is.write_attr_string("code_version", kCodeVersion);
+    is.write_attr<int64_t>("step", meta.step);
+    is.write_attr<int64_t>("ti_current", meta.ti_current);
+    is.write_attr<double>("dt_max", meta.dt_max);
+    is.write_attr<int32_t>("max_bins", meta.max_bins);
+    is.write_attr<double>("t_begin", meta.t_begin);
+    is.write_attr<int32_t>("comoving", meta.comoving ? 1 : 0);
+    is.write_attr<double>("gamma", meta.gamma);
+    is.write_attr<double>("particles_time", p.time);
+    is.write_attr_string("unit_system", u.name);
+    is.write_attr<double>("unit_length_cm", u.length_cm);
+    is.write_attr<double>("unit_mass_g", u.mass_g);
+    is.write_attr<double>("unit_velocity_cm_s", u.velocity_cm_s);
+    is.write_attr<double>("unit_hubble", u.hubble);
+    is.write_attr<double>("unit_G", u.G);
+    const std::array<int32_t, 3> per{b.periodic[0], b.periodic[1], b.periodic[2]};
+    const std::array<double, 3> len{b.length[0], b.length[1], b.length[2]};
+    is.write_attr_array<int32_t>("periodic", per);
+    is.write_attr_array<double>("box_length", len);
+
+    for (int k = 0; k < kNumTypes; ++k) {
+      const std::size_t n = p.count[k], off = p.offset(k);
+      if (n == 0) continue;
+      const Group g = root.create_group(type_group(k));
+      for (const FieldDef& fd : field_table()) {
+        if (fd.gas_only && k != 0) continue;
+        dispatch(fd.kind, [&](auto tag) { write_field<decltype(tag)>(g, fd, p, off, n, meta); });
+      }
+      if (k == 0) {
+        std::vector<double> u_int(n);
+        const double gm1 = meta.gamma - 1;
+        for (std::size_t i = 0; i < n; ++i)
+          u_int[i] = p.gas.entropy[i] * std::pow(p.gas.rho[i], gm1) / gm1;
+        g.write_dataset<double>("InternalEnergy", u_int);
+        write_unit_attrs(g, "InternalEnergy", kInternalEnergyDims, meta);
+      }
+    }
+    f.close();
+    std::error_code ec;
+    std::filesystem::rename(tmp, path, ec);
+    if (ec) throw InputError(path, "", "cannot rename " + tmp + " onto it: " + ec.message());
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw;
+  }
+}
+
+// =============================================================================================
+Particles read_snapshot(const std::string& path, SnapshotMeta* meta_out) {
+  const File f = File::open_read(path);
+  const Header hd = read_header(f);
+  if (hd.num_files != 1)
+    throw InputError(path, "Header/NumFilesPerSnapshot", "restart snapshots must be single files");
+  if (!f.root().has("ISPH"))
+    throw InputError(path, "ISPH", "missing group: not an ISPH snapshot (use ics.file for other codes' files)");
+  const Group is = f.root().open_group("ISPH");
+  SnapshotMeta meta;
+  meta.time = hd.time;
+  meta.redshift = hd.redshift;
+  meta.omega0 = hd.omega0;
+  meta.omega_lambda = hd.omega_lambda;
+  meta.hubble_param = hd.hubble_param;
+  meta.step = is.read_attr<int64_t>("step");
+  meta.ti_current = is.read_attr<int64_t>("ti_current");
+  meta.dt_max = is.read_attr<double>("dt_max");
+  meta.max_bins = is.read_attr<int32_t>("max_bins");
+  meta.t_begin = is.read_attr<double>("t_begin");
+  meta.comoving = is.read_attr<int32_t>("comoving") != 0;
+  meta.gamma = is.read_attr<double>("gamma");
+  meta.units.name = is.read_attr_string("unit_system");
+  meta.units.length_cm = is.read_attr<double>("unit_length_cm");
+  meta.units.mass_g = is.read_attr<double>("unit_mass_g");
+  meta.units.velocity_cm_s = is.read_attr<double>("unit_velocity_cm_s");
+  meta.units.hubble = is.read_attr<double>("unit_hubble");
+  meta.units.G = is.read_attr<double>("unit_G");
+  const Group par = f.root().open_group("Parameters");
+  if (par.has_attr("used_parameters_toml")) {
+    meta.used_parameters = par.read_attr_string("used_parameters_toml");
+  } else {
+    const auto bytes = par.read_dataset<uint8_t>("used_parameters_toml", SIZE_MAX);
+    meta.used_parameters.assign(bytes.begin(), bytes.end());
+  }
+
+  Particles p;
+  std::array<std::size_t, kNumTypes> counts{};
+  for (int k = 0; k < kNumTypes; ++k) counts[k] = hd.this_file[k];
+  p.resize(counts);
+  p.time = is.read_attr<double>("particles_time");
+  const auto per = is.read_attr_array<int32_t>("periodic");
+  const auto len = is.read_attr_array<double>("box_length");
+  if (per.size() != 3 || len.size() != 3) is.fail("attribute periodic", "periodic/box_length must have 3 entries");
+  for (int c = 0; c < 3; ++c) {
+    p.box.periodic[c] = per[c] != 0;
+    p.box.length[c] = len[c];
+  }
+  for (int k = 0; k < kNumTypes; ++k) {
+    const std::size_t n = counts[k], off = p.offset(k);
+    if (n == 0) continue;
+    const Group g = f.root().open_group(type_group(k));
+    for (const FieldDef& fd : field_table()) {
+      if (fd.gas_only && k != 0) continue;
+      dispatch(fd.kind, [&](auto tag) { read_field<decltype(tag)>(g, fd, p, off, n); });
+      if (fd.kind == Kind::F64)
+        for (int c = 0; c < fd.ncomp; ++c)
+          check_finite(path, g.child_path(fd.name).substr(1),
+                       *static_cast<std::vector<double>*>(fd.column(p, c)), off, n, p);
+    }
+  }
+  p.gas.vpx.assign(p.vx.begin(), p.vx.begin() + p.n_gas());
+  p.gas.vpy.assign(p.vy.begin(), p.vy.begin() + p.n_gas());
+  p.gas.vpz.assign(p.vz.begin(), p.vz.begin() + p.n_gas());
+  p.gas.entropy_pred = p.gas.entropy;
+  validate(path, p, true);
+  if (meta_out) *meta_out = std::move(meta);
+  return p;
+}
+
+// =============================================================================================
+InitialConditions read_initial_conditions(const std::string& path, const ReadOptions& opt) {
+  Header hd;
+  std::vector<std::string> files;
+  {
+    const File f = File::open_read(path);
+    hd = read_header(f);
+    files = snapshot_files(path, hd.num_files);
+  }
+  for (int k : {3, 5})
+    if (hd.total[k] != 0)
+      throw InputError(path, type_group(k),
+                       std::to_string(hd.total[k]) + " particles of type " + std::to_string(k) +
+                           ": ISPH has no particle type " + std::to_string(k) + " (only 0 gas, 1 DM, 2 boundary, 4 stars)");
+  InitialConditions ics;
+  Particles& p = ics.particles;
+  std::array<std::size_t, kNumTypes> counts{};
+  for (int k = 0; k < kNumTypes; ++k) counts[k] = hd.total[k];
+  p.resize(counts);
+  ics.internal_energy.assign(counts[0], 0.0);
+  p.time = hd.time;
+  apply_box(path, hd, opt, p.box);
+
+  bool have_all_h = counts[0] > 0, any_h = false;
+  std::array<std::size_t, kNumTypes> filled{};
+  uint64_t next_id = 1;
+  bool ids_given = true;
+  for (std::size_t fi = 0; fi < files.size(); ++fi) {
+    const std::string& fname = files[fi];
+    const File f = File::open_read(fname);
+    const Header fh = read_header(f);
+    for (int k = 0; k < kNumTypes; ++k) {
+      const std::size_t n = fh.this_file[k];
+      if (n == 0) continue;
+      if (filled[k] + n > counts[k])
+        throw InputError(fname, "Header/NumPart_ThisFile",
+                         "type " + std::to_string(k) + " counts over the files exceed NumPart_Total");
+      const std::string gname = type_group(k);
+      if (!f.root().has(gname))
+        throw InputError(fname, gname, "missing group (NumPart_ThisFile[" + std::to_string(k) + "] = " + std::to_string(n) + ")");
+      const Group g = f.root().open_group(gname);
+      const std::size_t off = p.offset(k) + filled[k];
+      const auto pos = g.read_dataset<double>("Coordinates", n, 3);
+      const auto vel = g.read_dataset<double>("Velocities", n, 3);
+      for (std::size_t i = 0; i < n; ++i) {
+        p.x[off + i] = pos[3 * i]; p.y[off + i] = pos[3 * i + 1]; p.z[off + i] = pos[3 * i + 2];
+        p.vx[off + i] = vel[3 * i]; p.vy[off + i] = vel[3 * i + 1]; p.vz[off + i] = vel[3 * i + 2];
+      }
+      if (g.has("Masses")) {
+        const auto m = g.read_dataset<double>("Masses", n);
+        std::copy(m.begin(), m.end(), p.mass.begin() + off);
+      } else if (fh.mass_table[k] > 0) {
+        std::fill_n(p.mass.begin() + off, n, fh.mass_table[k]);
+      } else {
+        throw InputError(fname, gname + "/Masses",
+                         "missing dataset and Header MassTable[" + std::to_string(k) + "] is 0");
+      }
+      if (g.has("ParticleIDs")) {
+        const auto id = g.read_dataset<uint64_t>("ParticleIDs", n);
+        std::copy(id.begin(), id.end(), p.id.begin() + off);
+      } else {
+        ids_given = false;
+      }
+      if (k == 0) {
+        const std::size_t go = filled[0];
+        const auto u = g.read_dataset<double>("InternalEnergy", n);
+        for (std::size_t i = 0; i < n; ++i) {
+          if (!std::isfinite(u[i]) || u[i] < 0)
+            throw InputError(fname, gname + "/InternalEnergy",
+                             "particle " + std::to_string(go + i) + " has u = " + std::to_string(u[i]) +
+                                 " (must be >= 0 and finite)");
+          ics.internal_energy[go + i] = u[i];
+        }
+        if (g.has("SmoothingLength")) {
+          any_h = true;
+          const auto h = g.read_dataset<double>("SmoothingLength", n);
+          std::copy(h.begin(), h.end(), p.gas.h.begin() + go);
+        } else {
+          have_all_h = false;
+        }
+      }
+      filled[k] += n;
+    }
+  }
+  for (int k = 0; k < kNumTypes; ++k)
+    if (filled[k] != counts[k])
+      throw InputError(path, "Header/NumPart_Total",
+                       "type " + std::to_string(k) + ": NumPart_Total = " + std::to_string(counts[k]) +
+                           " but the file(s) hold " + std::to_string(filled[k]) + " particles");
+  if (!ids_given)  // sequential IDs when any file lacks them (mixing would risk duplicates)
+    for (std::size_t i = 0; i < p.size(); ++i) p.id[i] = next_id++;
+  if (any_h && !have_all_h)
+    throw InputError(path, "PartType0/SmoothingLength", "present in some files of the set only");
+  ics.has_smoothing_length = have_all_h;
+  validate(path, p, have_all_h);
+  ics.description = path;
+  return ics;
+}
+
+}  // namespace isph

@@ -1,0 +1,59 @@
+#pragma once
+// HDF5 snapshots in the GADGET-4 layout (Header, Parameters, PartType<k> groups with
+// GADGET-4-style unit attributes), plus an "ISPH" group with the integrator state, so that a
+// snapshot is also an exact restart file. Readers validate everything they read and throw
+// isph::InputError naming the file, the dataset and the reason.
+//
+// Layout written (datasets per PartType<k> with count > 0):
+//   Coordinates, Velocities, Acceleration (N,3); Masses, Potential, Softening (N); ParticleIDs
+//   (uint64); TimeBin (int8); TiBegin (int64); PartType0 also Density, SmoothingLength,
+//   InternalEnergy, Entropy, ViscosityAlpha, VelocityDivergence, VelocityCurl (N,3), Omega,
+//   EntropyRate, Pressure, SoundSpeed, VelocityDivergenceOld, BalsaraFactor, SignalVelocity,
+//   ViscosityAlphaLocal, ISPHInverseTau (N,6: xx xy xz yy yz zz), ISPHFallback (uint8),
+//   ConductionRate.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "core/initial_conditions.hpp"
+#include "core/particles.hpp"
+#include "core/units.hpp"
+#include "core/vec3.hpp"
+
+namespace isph {
+
+inline constexpr const char* kCodeVersion = "ISPH 0.1.0";
+
+struct SnapshotMeta {
+  double time = 0, redshift = 0, omega0 = 0, omega_lambda = 0, hubble_param = 1;
+  UnitSystem units;
+  std::string used_parameters;  // TOML text
+  int64_t step = 0;
+  int64_t ti_current = 0;
+  double dt_max = 0;
+  int max_bins = 0;
+  double t_begin = 0;
+  bool comoving = false;
+  double gamma = 5.0 / 3.0;  // adiabatic index: InternalEnergy = A rho^(gamma-1) / (gamma-1)
+};
+
+// Atomic: writes path + ".tmp.<pid>", flushes and closes it, then renames it onto `path`.
+// On failure the temporary is removed and an existing `path` is left untouched.
+void write_snapshot(const std::string& path, const Particles& p, const SnapshotMeta& meta);
+
+// Restart: restores every field write_snapshot wrote, bit for bit (velocities predicted =
+// velocities, entropy_pred = entropy). Requires the ISPH group. `meta` may be null.
+Particles read_snapshot(const std::string& path, SnapshotMeta* meta);
+
+struct ReadOptions {
+  std::optional<Vec3> box_size;  // overrides Header BoxSize
+  std::optional<bool> periodic;  // overrides "periodic = BoxSize > 0" (all three dimensions)
+};
+
+// GADGET-layout HDF5 initial conditions from any tool (`ics.file`): Coordinates, Velocities
+// required; Masses or a non-zero MassTable entry; gas needs InternalEnergy; SmoothingLength and
+// ParticleIDs optional. Types 3 and 5 must be empty. Multi-file sets (NumFilesPerSnapshot > 1,
+// files name.0.hdf5, name.1.hdf5, ...; pass any one of them) are read in file order.
+InitialConditions read_initial_conditions(const std::string& path, const ReadOptions& options = {});
+
+}  // namespace isph

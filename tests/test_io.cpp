@@ -1,0 +1,544 @@
+// HDF5 snapshots (GADGET-4 layout): bit-exact round trips, atomic writes, validation of bad
+// input files, reading other codes' ICs (a real GADGET-4 snapshot, multi-file sets), and the
+// snapshot that tests/yt_load.py loads with yt.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <random>
+
+#include "core/error.hpp"
+#include "io/hdf5.hpp"
+#include "io/snapshot.hpp"
+
+namespace fs = std::filesystem;
+using namespace isph;
+
+namespace {
+
+fs::path test_dir() {
+  fs::path d = fs::path(ISPH_BINARY_DIR) / "test_io_files" / std::to_string(::getpid());
+  fs::create_directories(d);
+  return d;
+}
+
+Particles random_particles(std::array<std::size_t, kNumTypes> counts, Box box, uint32_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(0, 1);
+  Particles p;
+  p.resize(counts);
+  p.box = box;
+  p.time = 0.375 + U(rng);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.x[i] = U(rng) * box.length[0];
+    p.y[i] = U(rng) * box.length[1];
+    p.z[i] = U(rng) * box.length[2];
+    for (auto* v : {&p.vx, &p.vy, &p.vz, &p.ax, &p.ay, &p.az, &p.potential}) (*v)[i] = U(rng) - 0.5;
+    p.mass[i] = 0.1 + U(rng);
+    p.softening[i] = 0.01 + U(rng);
+    p.id[i] = (uint64_t{1} << 40) + 3 * i + 1;
+    p.time_bin[i] = static_cast<int8_t>(rng() % 60);
+    p.ti_begin[i] = static_cast<int64_t>(rng() >> 3);
+  }
+  GasFields& g = p.gas;
+  for (std::size_t i = 0; i < p.n_gas(); ++i) {
+    for (auto* v : {&g.h, &g.rho, &g.omega, &g.entropy, &g.pressure, &g.sound_speed, &g.alpha,
+                    &g.balsara, &g.v_sig, &g.alpha_loc})
+      (*v)[i] = 0.01 + U(rng);
+    for (auto* v : {&g.dentropy_dt, &g.div_v, &g.div_v_old, &g.curl_x, &g.curl_y, &g.curl_z,
+                    &g.du_dt_cond})
+      (*v)[i] = U(rng) - 0.5;
+    for (auto& c : g.c) c[i] = U(rng) - 0.5;
+    g.isph_fallback[i] = rng() % 2;
+  }
+  g.vpx.assign(p.vx.begin(), p.vx.begin() + p.n_gas());
+  g.vpy.assign(p.vy.begin(), p.vy.begin() + p.n_gas());
+  g.vpz.assign(p.vz.begin(), p.vz.begin() + p.n_gas());
+  g.entropy_pred = g.entropy;
+  return p;
+}
+
+template <class T>
+void expect_same(const std::vector<T>& a, const std::vector<T>& b, const char* what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    ASSERT_EQ(a[i], b[i]) << what << "[" << i << "]";  // bit-exact (no NaNs in the data)
+}
+
+void expect_same_particles(const Particles& a, const Particles& b) {
+  EXPECT_EQ(a.count, b.count);
+  EXPECT_EQ(a.time, b.time);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(a.box.length[k], b.box.length[k]);
+    EXPECT_EQ(a.box.periodic[k], b.box.periodic[k]);
+  }
+#define SAME(f) expect_same(a.f, b.f, #f)
+  SAME(x); SAME(y); SAME(z); SAME(vx); SAME(vy); SAME(vz); SAME(ax); SAME(ay); SAME(az);
+  SAME(mass); SAME(softening); SAME(potential); SAME(id); SAME(time_bin); SAME(ti_begin);
+  SAME(gas.h); SAME(gas.rho); SAME(gas.omega); SAME(gas.entropy); SAME(gas.entropy_pred);
+  SAME(gas.vpx); SAME(gas.vpy); SAME(gas.vpz); SAME(gas.dentropy_dt); SAME(gas.pressure);
+  SAME(gas.sound_speed); SAME(gas.alpha); SAME(gas.div_v); SAME(gas.div_v_old);
+  SAME(gas.curl_x); SAME(gas.curl_y); SAME(gas.curl_z); SAME(gas.balsara); SAME(gas.v_sig);
+  SAME(gas.alpha_loc); SAME(gas.isph_fallback); SAME(gas.du_dt_cond);
+  for (int k = 0; k < 6; ++k) SAME(gas.c[k]);
+#undef SAME
+}
+
+SnapshotMeta sample_meta() {
+  SnapshotMeta m;
+  m.time = 0.5;
+  m.redshift = 1.0;
+  m.omega0 = 0.3;
+  m.omega_lambda = 0.7;
+  m.hubble_param = 0.7;
+  m.units = UnitSystem::gadget(0.7);
+  m.used_parameters = "[ics]\nfile = \"a \\\"quoted\\\" path.hdf5\"\n# comment\n[run]\nt_end = 1.5\n";
+  m.step = 1234567890123;
+  m.ti_current = int64_t{1} << 58;
+  m.dt_max = 0.0125;
+  m.max_bins = 29;
+  m.t_begin = 0.0909;
+  m.comoving = true;
+  m.gamma = 1.4;
+  return m;
+}
+
+Box cube(double L, bool periodic) {
+  Box b;
+  b.length = {L, L, L};
+  b.periodic = {periodic, periodic, periodic};
+  return b;
+}
+
+// Expects `fn` to throw an InputError whose message contains every string of `needles`.
+void expect_input_error(const std::function<void()>& fn, std::vector<std::string> needles) {
+  try {
+    fn();
+    ADD_FAILURE() << "no InputError thrown; expected one mentioning " << needles[0];
+  } catch (const InputError& e) {
+    const std::string msg = static_cast<const std::exception&>(e).what();
+    for (const auto& needle : needles)
+      EXPECT_NE(msg.find(needle), std::string::npos) << "message '" << msg << "' lacks '" << needle << "'";
+  }
+}
+
+// Minimal third-party-style ICs (float32 coordinates, uint32 IDs) through the wrapper; `mutate`
+// may edit the groups before closing. Gas N0 and DM N1 in a periodic unit box.
+struct IcsSpec {
+  std::size_t n0 = 8, n1 = 5;
+  bool masses = true, ids = true, hsml = true, u = true;
+  double mass_table1 = 0;
+  std::function<void(h5::Group& root)> mutate;
+};
+
+void write_ics(const std::string& path, const IcsSpec& s) {
+  h5::File f = h5::File::create(path);
+  h5::Group& root = f.root();
+  {
+    const h5::Group h = root.create_group("Header");
+    const std::array<uint32_t, 6> n32{uint32_t(s.n0), uint32_t(s.n1), 0, 0, 0, 0};
+    const std::array<uint64_t, 6> n64{s.n0, s.n1, 0, 0, 0, 0};
+    h.write_attr_array<uint32_t>("NumPart_ThisFile", n32);
+    h.write_attr_array<uint64_t>("NumPart_Total", n64);
+    const std::array<double, 6> mt{0, s.mass_table1, 0, 0, 0, 0};
+    h.write_attr_array<double>("MassTable", mt);
+    h.write_attr<double>("BoxSize", 1.0);
+    h.write_attr<double>("Time", 0.25);
+    h.write_attr<int32_t>("NumFilesPerSnapshot", 1);
+  }
+  uint32_t next_id = 1;
+  for (int k = 0; k < 2; ++k) {
+    const std::size_t n = k == 0 ? s.n0 : s.n1;
+    const h5::Group g = root.create_group("PartType" + std::to_string(k));
+    std::vector<float> pos(3 * n), vel(3 * n);
+    for (std::size_t i = 0; i < 3 * n; ++i) {
+      pos[i] = float((i * 37 % 101) / 101.0);
+      vel[i] = float(i) * 0.5f - 1.0f;
+    }
+    g.write_dataset<float>("Coordinates", pos, 3);
+    g.write_dataset<float>("Velocities", vel, 3);
+    if (s.masses) g.write_dataset<double>("Masses", std::vector<double>(n, 0.5 + k));
+    if (s.ids) {
+      std::vector<uint32_t> id(n);
+      for (auto& v : id) v = next_id++;
+      g.write_dataset<uint32_t>("ParticleIDs", id);
+    }
+    if (k == 0 && s.u) g.write_dataset<float>("InternalEnergy", std::vector<float>(n, 2.0f));
+    if (k == 0 && s.hsml) g.write_dataset<double>("SmoothingLength", std::vector<double>(n, 0.1));
+  }
+  if (s.mutate) s.mutate(root);
+  f.close();
+}
+
+// Replaces dataset `name` of `g` by `data` (N x ncomp).
+template <class T>
+void replace(h5::Group& root, const std::string& name, const std::vector<T>& data, std::size_t ncomp = 1) {
+  H5Ldelete(root.id(), name.c_str(), H5P_DEFAULT);
+  const auto slash = name.find('/');
+  const h5::Group g = root.open_group(name.substr(0, slash));
+  g.write_dataset<T>(name.substr(slash + 1), data, ncomp);
+}
+
+}  // namespace
+
+TEST(Snapshot, RoundTripAllTypesRectangularBoxBitExact) {
+  Box box;
+  box.length = {2.0, 1.0, 0.5};
+  box.periodic = {true, false, true};
+  const Particles p = random_particles({50, 40, 10, 0, 7, 0}, box, 42);
+  const SnapshotMeta m = sample_meta();
+  const std::string path = (test_dir() / "rt.hdf5").string();
+  write_snapshot(path, p, m);
+
+  SnapshotMeta r;
+  const Particles q = read_snapshot(path, &r);
+  expect_same_particles(p, q);
+  EXPECT_EQ(r.time, m.time);
+  EXPECT_EQ(r.redshift, m.redshift);
+  EXPECT_EQ(r.omega0, m.omega0);
+  EXPECT_EQ(r.omega_lambda, m.omega_lambda);
+  EXPECT_EQ(r.hubble_param, m.hubble_param);
+  EXPECT_EQ(r.units.name, m.units.name);
+  EXPECT_EQ(r.units.length_cm, m.units.length_cm);
+  EXPECT_EQ(r.units.mass_g, m.units.mass_g);
+  EXPECT_EQ(r.units.velocity_cm_s, m.units.velocity_cm_s);
+  EXPECT_EQ(r.units.hubble, m.units.hubble);
+  EXPECT_EQ(r.units.G, m.units.G);
+  EXPECT_EQ(r.used_parameters, m.used_parameters);
+  EXPECT_EQ(r.step, m.step);
+  EXPECT_EQ(r.ti_current, m.ti_current);
+  EXPECT_EQ(r.dt_max, m.dt_max);
+  EXPECT_EQ(r.max_bins, m.max_bins);
+  EXPECT_EQ(r.t_begin, m.t_begin);
+  EXPECT_EQ(r.comoving, m.comoving);
+  EXPECT_EQ(r.gamma, m.gamma);
+
+  // The header, read independently.
+  const h5::File f = h5::File::open_read(path);
+  const h5::Group h = f.root().open_group("Header");
+  EXPECT_EQ(h.read_attr_array<uint64_t>("NumPart_Total"), (std::vector<uint64_t>{50, 40, 10, 0, 7, 0}));
+  EXPECT_EQ(h.read_attr_array<uint64_t>("NumPart_ThisFile"), (std::vector<uint64_t>{50, 40, 10, 0, 7, 0}));
+  EXPECT_EQ(h.read_attr_array<uint32_t>("NumPart_Total_HighWord"), std::vector<uint32_t>(6, 0));
+  EXPECT_EQ(h.read_attr_array<double>("MassTable"), std::vector<double>(6, 0.0));
+  EXPECT_EQ(h.read_attr_array<double>("BoxSize"), (std::vector<double>{2.0, 1.0, 0.5}));
+  EXPECT_EQ(h.read_attr<double>("Time"), 0.5);
+  EXPECT_EQ(h.read_attr<int32_t>("NumFilesPerSnapshot"), 1);
+  EXPECT_EQ(h.read_attr<int32_t>("Flag_DoublePrecision"), 1);
+  EXPECT_EQ(h.read_attr<int32_t>("Flag_Cooling"), 0);
+  const h5::Group par = f.root().open_group("Parameters");
+  EXPECT_DOUBLE_EQ(par.read_attr<double>("UnitLength_in_cm"), cgs::kpc);
+  EXPECT_DOUBLE_EQ(par.read_attr<double>("UnitMass_in_g"), 1e10 * cgs::Msun);
+  EXPECT_EQ(par.read_attr<double>("UnitVelocity_in_cm_per_s"), 1e5);
+  EXPECT_EQ(par.read_attr_string("used_parameters_toml"), m.used_parameters);
+  // GADGET-4 unit attributes: Density is (1e10 Msun/h) / (kpc/h)^3 -> h^2, a^-3.
+  const h5::Group dens = f.root().open_group("PartType0").open_object("Density");
+  EXPECT_EQ(dens.read_attr<double>("h_scaling"), 2.0);
+  EXPECT_EQ(dens.read_attr<double>("a_scaling"), -3.0);
+  EXPECT_EQ(dens.read_attr<double>("mass_scaling"), 1.0);
+  EXPECT_NEAR(dens.read_attr<double>("to_cgs") / (1e10 * cgs::Msun / std::pow(cgs::kpc, 3)), 1.0, 1e-12);
+  // InternalEnergy = A rho^(gamma-1) / (gamma-1).
+  const auto u = f.root().open_group("PartType0").read_dataset<double>("InternalEnergy", 50);
+  EXPECT_DOUBLE_EQ(u[3], p.gas.entropy[3] * std::pow(p.gas.rho[3], 0.4) / 0.4);
+  EXPECT_FALSE(f.root().has("PartType3"));
+  EXPECT_TRUE(f.root().has("PartType4"));
+}
+
+TEST(Snapshot, CubicAndOpenBoxAndLongParameters) {
+  const std::string path = (test_dir() / "cube.hdf5").string();
+  SnapshotMeta m;
+  m.used_parameters = std::string(40000, 'x') + "\nend";  // longer than an attribute holds
+  write_snapshot(path, random_particles({5, 3, 0, 0, 0, 0}, cube(3.0, true), 1), m);
+  {
+    const h5::File f = h5::File::open_read(path);
+    EXPECT_EQ(f.root().open_group("Header").read_attr<double>("BoxSize"), 3.0);
+  }
+  SnapshotMeta r;
+  read_snapshot(path, &r);
+  EXPECT_EQ(r.used_parameters, m.used_parameters);
+
+  const Particles open = random_particles({5, 3, 0, 0, 0, 0}, cube(1.0, false), 2);
+  write_snapshot(path, open, SnapshotMeta{});
+  {
+    const h5::File f = h5::File::open_read(path);
+    EXPECT_EQ(f.root().open_group("Header").read_attr<double>("BoxSize"), 0.0);
+  }
+  expect_same_particles(open, read_snapshot(path, nullptr));
+}
+
+TEST(Snapshot, AtomicWrite) {
+  const fs::path dir = test_dir() / "atomic";
+  fs::create_directories(dir);
+  const std::string path = (dir / "snap.hdf5").string();
+  const Particles a = random_particles({4, 4, 0, 0, 0, 0}, cube(1, true), 3);
+  const Particles b = random_particles({6, 2, 0, 0, 1, 0}, cube(1, true), 4);
+  write_snapshot(path, a, SnapshotMeta{});
+  write_snapshot(path, b, SnapshotMeta{});  // replaces
+  expect_same_particles(b, read_snapshot(path, nullptr));
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
+  EXPECT_EQ(entries, 1u) << "a temporary file was left behind";
+
+  // A failing write (the temporary cannot be created) leaves the old snapshot untouched.
+  const fs::path tmp = path + ".tmp." + std::to_string(::getpid());
+  fs::create_directories(tmp / "blocker");
+  EXPECT_THROW(write_snapshot(path, a, SnapshotMeta{}), InputError);
+  expect_same_particles(b, read_snapshot(path, nullptr));
+  fs::remove_all(tmp);
+
+  // Rename failure (target is a non-empty directory): the temporary is removed.
+  const fs::path target = dir / "dir_target.hdf5";
+  fs::create_directories(target / "x");
+  EXPECT_THROW(write_snapshot(target.string(), a, SnapshotMeta{}), InputError);
+  EXPECT_FALSE(fs::exists(target.string() + ".tmp." + std::to_string(::getpid())));
+}
+
+TEST(Snapshot, BadFiles) {
+  const fs::path dir = test_dir();
+  const std::string good = (dir / "good.hdf5").string();
+  write_snapshot(good, random_particles({20, 20, 0, 0, 0, 0}, cube(1, true), 5), sample_meta());
+
+  expect_input_error([&] { read_snapshot((dir / "nope.hdf5").string(), nullptr); }, {"nope.hdf5", "does not exist"});
+  const std::string text = (dir / "text.hdf5").string();
+  std::ofstream(text) << "this is not HDF5\n";
+  expect_input_error([&] { read_initial_conditions(text); }, {"text.hdf5", "not an HDF5"});
+
+  const std::string trunc = (dir / "trunc.hdf5").string();
+  fs::copy_file(good, trunc, fs::copy_options::overwrite_existing);
+  fs::resize_file(trunc, fs::file_size(trunc) / 2);
+  expect_input_error([&] { read_snapshot(trunc, nullptr); }, {"trunc.hdf5"});
+  expect_input_error([&] { read_initial_conditions(trunc); }, {"trunc.hdf5"});
+
+  // A NaN in a restart-only field.
+  const std::string nanfile = (dir / "nan.hdf5").string();
+  fs::copy_file(good, nanfile, fs::copy_options::overwrite_existing);
+  {
+    hid_t f = H5Fopen(nanfile.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    hid_t d = H5Dopen2(f, "PartType0/Pressure", H5P_DEFAULT);
+    std::vector<double> v(20, 1.0);
+    v[7] = std::numeric_limits<double>::quiet_NaN();
+    H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Dclose(d);
+    H5Fclose(f);
+  }
+  expect_input_error([&] { read_snapshot(nanfile, nullptr); }, {"PartType0/Pressure", "NaN"});
+  // ICs from another code are not restarts.
+  const std::string ics = (dir / "ics.hdf5").string();
+  write_ics(ics, {});
+  expect_input_error([&] { read_snapshot(ics, nullptr); }, {"ISPH"});
+}
+
+TEST(InitialConditionsReader, GoodFileAndOptions) {
+  const std::string path = (test_dir() / "ics_ok.hdf5").string();
+  IcsSpec s;
+  s.ids = false;
+  s.masses = false;
+  s.mass_table1 = 0.75;
+  s.mutate = [](h5::Group& root) {  // gas masses given, DM from the MassTable
+    replace<double>(root, "PartType0/Masses", std::vector<double>(8, 0.5));
+    H5Ldelete(root.id(), "PartType1/Masses", H5P_DEFAULT);
+  };
+  write_ics(path, s);
+  const InitialConditions ic = read_initial_conditions(path);
+  const Particles& p = ic.particles;
+  EXPECT_EQ(p.count[0], 8u);
+  EXPECT_EQ(p.count[1], 5u);
+  EXPECT_TRUE(ic.has_smoothing_length);
+  EXPECT_EQ(p.gas.h[0], 0.1);
+  EXPECT_EQ(ic.internal_energy, std::vector<double>(8, 2.0));
+  EXPECT_EQ(p.mass[0], 0.5);
+  EXPECT_EQ(p.mass[8], 0.75);
+  for (std::size_t i = 0; i < p.size(); ++i) EXPECT_EQ(p.id[i], i + 1);
+  EXPECT_EQ(p.x[1], double(float((3 * 37 % 101) / 101.0)));
+  EXPECT_TRUE(p.box.periodic[0] && p.box.periodic[1] && p.box.periodic[2]);
+  EXPECT_EQ(p.time, 0.25);
+
+  ReadOptions o;
+  o.periodic = false;
+  o.box_size = Vec3{2, 3, 4};
+  const InitialConditions ic2 = read_initial_conditions(path, o);
+  EXPECT_FALSE(ic2.particles.box.any_periodic());
+  EXPECT_EQ(ic2.particles.box.length[2], 4.0);
+
+  IcsSpec noh;
+  noh.hsml = false;
+  write_ics(path, noh);
+  EXPECT_FALSE(read_initial_conditions(path).has_smoothing_length);
+}
+
+TEST(InitialConditionsReader, BadInputsNameTheDataset) {
+  const std::string path = (test_dir() / "ics_bad.hdf5").string();
+  auto check = [&](IcsSpec s, std::vector<std::string> needles) {
+    write_ics(path, s);
+    needles.push_back("ics_bad.hdf5");
+    expect_input_error([&] { read_initial_conditions(path); }, needles);
+  };
+  IcsSpec s;
+  s.mutate = [](h5::Group& r) { H5Ldelete(r.id(), "Header", H5P_DEFAULT); };
+  check(s, {"Header", "missing"});
+  s.mutate = [](h5::Group& r) { H5Ldelete(r.id(), "PartType1/Coordinates", H5P_DEFAULT); };
+  check(s, {"PartType1/Coordinates", "missing"});
+  s.mutate = [](h5::Group& r) { replace<double>(r, "PartType0/Coordinates", std::vector<double>(16, 0.5), 2); };
+  check(s, {"PartType0/Coordinates", "shape (8, 2)"});
+  s.mutate = [](h5::Group& r) { replace<double>(r, "PartType1/Velocities", std::vector<double>(12, 0.5), 3); };
+  check(s, {"PartType1/Velocities", "shape (4, 3)", "expected (5, 3)"});
+  s.mutate = [](h5::Group& r) {
+    std::vector<double> v(15, 0.1);
+    v[4] = std::numeric_limits<double>::infinity();
+    replace<double>(r, "PartType1/Velocities", v, 3);
+  };
+  check(s, {"PartType1/Velocities", "particle 1"});
+  s.mutate = [](h5::Group& r) {
+    std::vector<double> v(24, 0.1);
+    v[2] = std::nan("");
+    replace<double>(r, "PartType0/Coordinates", v, 3);
+  };
+  check(s, {"PartType0/Coordinates", "NaN"});
+  s.mutate = [](h5::Group& r) { replace<double>(r, "PartType1/Masses", std::vector<double>{1, 1, 0, 1, 1}); };
+  check(s, {"PartType1/Masses", "particle 2"});
+  s.mutate = [](h5::Group& r) { replace<double>(r, "PartType0/Masses", std::vector<double>(8, -1)); };
+  check(s, {"PartType0/Masses"});
+  s.mutate = [](h5::Group& r) { replace<double>(r, "PartType0/SmoothingLength", std::vector<double>{0.1, 0, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1}); };
+  check(s, {"PartType0/SmoothingLength", "particle 1"});
+  s.mutate = [](h5::Group& r) { replace<double>(r, "PartType0/SmoothingLength", std::vector<double>(8, -0.2)); };
+  check(s, {"PartType0/SmoothingLength"});
+  s.mutate = [](h5::Group& r) { replace<double>(r, "PartType0/InternalEnergy", std::vector<double>{1, 1, 1, -1, 1, 1, 1, 1}); };
+  check(s, {"PartType0/InternalEnergy", "particle 3"});
+  s.mutate = [](h5::Group& r) {
+    std::vector<double> v(24, 0.5);
+    v[3 * 6 + 1] = 1.0;  // y of particle 6 at L: outside [0, L)
+    replace<double>(r, "PartType0/Coordinates", v, 3);
+  };
+  check(s, {"PartType0/Coordinates", "particle 6", "y = 1", "outside"});
+  s.mutate = [](h5::Group& r) { replace<uint64_t>(r, "PartType1/ParticleIDs", std::vector<uint64_t>{9, 10, 11, 3, 13}); };
+  check(s, {"ParticleIDs", "duplicate particle ID 3"});
+  s.mutate = [](h5::Group& r) {
+    const h5::Group h = r.open_group("Header");
+    const std::array<uint64_t, 6> n{8, 5, 0, 2, 0, 0};
+    h.write_attr_array<uint64_t>("NumPart_Total", n);
+  };
+  check(s, {"PartType3", "no particle type 3"});
+  s.mutate = [](h5::Group& r) {
+    const h5::Group h = r.open_group("Header");
+    const std::array<uint64_t, 6> n{8, 6, 0, 0, 0, 0};
+    h.write_attr_array<uint64_t>("NumPart_ThisFile", n);
+    h.write_attr_array<uint64_t>("NumPart_Total", n);
+  };
+  check(s, {"PartType1/Coordinates", "expected (6, 3)"});
+  s.mutate = nullptr;
+  IcsSpec nou;
+  nou.u = false;
+  check(nou, {"PartType0/InternalEnergy", "missing"});
+  IcsSpec nom;
+  nom.masses = false;
+  check(nom, {"PartType0/Masses", "MassTable"});
+}
+
+TEST(InitialConditionsReader, MultiFile) {
+  const fs::path dir = test_dir() / "multi";
+  fs::create_directories(dir);
+  for (int fi = 0; fi < 2; ++fi) {
+    IcsSpec s;
+    s.n0 = fi == 0 ? 8 : 3;
+    s.n1 = fi == 0 ? 5 : 4;
+    s.mutate = [fi](h5::Group& r) {
+      const h5::Group h = r.open_group("Header");
+      h.write_attr<int32_t>("NumFilesPerSnapshot", 2);
+      const std::array<uint64_t, 6> tot{11, 9, 0, 0, 0, 0};
+      h.write_attr_array<uint64_t>("NumPart_Total", tot);
+      // IDs distinct across the files.
+      for (int k = 0; k < 2; ++k) {
+        const std::size_t n = fi == 0 ? (k == 0 ? 8 : 5) : (k == 0 ? 3 : 4);
+        std::vector<uint64_t> id(n);
+        for (std::size_t i = 0; i < n; ++i) id[i] = 1000 * (fi + 1) + 100 * k + i;
+        replace<uint64_t>(r, "PartType" + std::to_string(k) + "/ParticleIDs", id);
+      }
+    };
+    write_ics((dir / ("ics." + std::to_string(fi) + ".hdf5")).string(), s);
+  }
+  const InitialConditions ic = read_initial_conditions((dir / "ics.1.hdf5").string());
+  EXPECT_EQ(ic.particles.count[0], 11u);
+  EXPECT_EQ(ic.particles.count[1], 9u);
+  EXPECT_EQ(ic.particles.id[8], 2000u);   // gas of file 1 follows gas of file 0
+  EXPECT_EQ(ic.particles.id[11], 1100u);  // then DM of file 0
+  EXPECT_EQ(ic.internal_energy.size(), 11u);
+  fs::remove(dir / "ics.1.hdf5");
+  expect_input_error([&] { read_initial_conditions((dir / "ics.0.hdf5").string()); }, {"ics.1.hdf5", "does not exist"});
+}
+
+TEST(InitialConditionsReader, RealGadget4Snapshot) {
+  const std::string path =
+      std::string(ISPH_SHARED_DIR) + "/data/snapshots/gadget4-lcdm-gas/snapshot_000.hdf5";
+  if (!fs::exists(path)) GTEST_SKIP() << "no " << path;
+  const InitialConditions ic = read_initial_conditions(path);
+  const Particles& p = ic.particles;
+  EXPECT_EQ(p.count[0], 32768u);  // NumPart_Total = [32768, 32768] (NTYPES = 2 header arrays)
+  EXPECT_EQ(p.count[1], 32768u);
+  EXPECT_EQ(p.size(), 65536u);
+  EXPECT_NEAR(p.mass[0], 4.23507638, 1e-7);  // MassTable; there is no Masses dataset
+  EXPECT_NEAR(p.mass[40000], 27.5279965, 1e-6);
+  EXPECT_TRUE(ic.has_smoothing_length);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_TRUE(p.box.periodic[k]);
+    EXPECT_EQ(p.box.length[k], 50000.0);
+  }
+  EXPECT_NEAR(p.time, 0.1655600262003402, 1e-15);
+  double sum_u = 0;
+  for (double u : ic.internal_energy) {
+    EXPECT_GT(u, 0);
+    sum_u += u;
+  }
+  EXPECT_GT(sum_u, 0);
+  for (std::size_t i = 0; i < p.n_gas(); i += 997) EXPECT_GT(p.gas.h[i], 0);
+}
+
+// Writes build/yt_test_snapshot.hdf5 for tests/yt_load.py (ctest fixture yt_snapshot): a periodic
+// 8^3 gas lattice (plus 4^3 DM) in a 1000 kpc/h box, GADGET units, z = 0 LCDM, known density.
+TEST(YtFixture, WriteLattice) {
+  const int n = 8, nd = 4;
+  const double L = 1000;
+  Particles p;
+  p.resize({std::size_t(n * n * n), std::size_t(nd * nd * nd), 0, 0, 0, 0});
+  p.box = cube(L, true);
+  p.time = 1.0;
+  std::size_t i = 0;
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      for (int c = 0; c < n; ++c, ++i) {
+        p.x[i] = (a + 0.5) * L / n;
+        p.y[i] = (b + 0.5) * L / n;
+        p.z[i] = (c + 0.5) * L / n;
+        p.mass[i] = 0.01;
+        p.gas.rho[i] = 0.01 * n * n * n / (L * L * L) * (1 + 0.01 * (i % 7));
+        p.gas.h[i] = 2.0 * L / n;
+        p.gas.entropy[i] = 100.0 * std::pow(p.gas.rho[i], -2.0 / 3.0);  // u = 150 (km/s)^2
+        p.id[i] = i + 1;
+        p.softening[i] = 1;
+      }
+  for (int a = 0; a < nd; ++a)
+    for (int b = 0; b < nd; ++b)
+      for (int c = 0; c < nd; ++c, ++i) {
+        p.x[i] = (a + 0.25) * L / nd;
+        p.y[i] = (b + 0.25) * L / nd;
+        p.z[i] = (c + 0.25) * L / nd;
+        p.mass[i] = 0.1;
+        p.id[i] = i + 1;
+        p.softening[i] = 1;
+      }
+  p.gas.entropy_pred = p.gas.entropy;
+  SnapshotMeta m;
+  m.time = 1.0;
+  m.omega0 = 0.3;
+  m.omega_lambda = 0.7;
+  m.hubble_param = 0.7;
+  m.units = UnitSystem::gadget(0.7);
+  m.comoving = true;
+  m.used_parameters = "[units]\nsystem = \"gadget\"\n";
+  const std::string path = std::string(ISPH_BINARY_DIR) + "/yt_test_snapshot.hdf5";
+  write_snapshot(path, p, m);
+  expect_same_particles(p, read_snapshot(path, nullptr));
+}
