@@ -44,6 +44,7 @@ Particles random_particles(std::array<std::size_t, kNumTypes> counts, Box box, u
     p.id[i] = (uint64_t{1} << 40) + 3 * i + 1;
     p.time_bin[i] = static_cast<int8_t>(rng() % 60);
     p.ti_begin[i] = static_cast<int64_t>(rng() >> 3);
+    p.ti_end[i] = p.ti_begin[i] + static_cast<int64_t>(rng() >> 8);
   }
   GasFields& g = p.gas;
   for (std::size_t i = 0; i < p.n_gas(); ++i) {
@@ -79,7 +80,7 @@ void expect_same_particles(const Particles& a, const Particles& b) {
   }
 #define SAME(f) expect_same(a.f, b.f, #f)
   SAME(x); SAME(y); SAME(z); SAME(vx); SAME(vy); SAME(vz); SAME(ax); SAME(ay); SAME(az);
-  SAME(mass); SAME(softening); SAME(potential); SAME(id); SAME(time_bin); SAME(ti_begin);
+  SAME(mass); SAME(softening); SAME(potential); SAME(id); SAME(time_bin); SAME(ti_begin); SAME(ti_end);
   SAME(gas.h); SAME(gas.rho); SAME(gas.omega); SAME(gas.entropy); SAME(gas.entropy_pred);
   SAME(gas.vpx); SAME(gas.vpy); SAME(gas.vpz); SAME(gas.dentropy_dt); SAME(gas.pressure);
   SAME(gas.sound_speed); SAME(gas.alpha); SAME(gas.div_v); SAME(gas.div_v_old);

@@ -52,6 +52,7 @@ const std::vector<FieldDef>& field_table() {
       {"Softening", false, 1, Kind::F64, {1, 0, 0, 1}, COL(p.softening)},
       {"TimeBin", false, 1, Kind::I8, {}, COL(p.time_bin)},
       {"TiBegin", false, 1, Kind::I64, {}, COL(p.ti_begin)},
+      {"TiEnd", false, 1, Kind::I64, {}, COL(p.ti_end)},
       {"Density", true, 1, Kind::F64, {-3, 1, 0, -3}, COL(p.gas.rho)},
       {"SmoothingLength", true, 1, Kind::F64, {1, 0, 0, 1}, COL(p.gas.h)},
       {"Entropy", true, 1, Kind::F64, {0, 0, 0, 0, 1}, COL(p.gas.entropy)},

@@ -6,7 +6,7 @@
 //
 // Layout written (datasets per PartType<k> with count > 0):
 //   Coordinates, Velocities, Acceleration (N,3); Masses, Potential, Softening (N); ParticleIDs
-//   (uint64); TimeBin (int8); TiBegin (int64); PartType0 also Density, SmoothingLength,
+//   (uint64); TimeBin (int8); TiBegin, TiEnd (int64); PartType0 also Density, SmoothingLength,
 //   InternalEnergy, Entropy, ViscosityAlpha, VelocityDivergence, VelocityCurl (N,3), Omega,
 //   EntropyRate, Pressure, SoundSpeed, VelocityDivergenceOld, BalsaraFactor, SignalVelocity,
 //   ViscosityAlphaLocal, ISPHInverseTau (N,6: xx xy xz yy yz zz), ISPHFallback (uint8),
