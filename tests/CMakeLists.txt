@@ -21,6 +21,8 @@ endfunction()
 
 isph_test(test_kernels LIBS isph_core)
 isph_test(test_config  LIBS isph_core)
+isph_test(test_exact LIBS isph_core)
+isph_test(test_ics LIBS isph_ics)
 isph_test(test_tree LIBS isph_tree)
 isph_test(test_io LIBS isph_io)
 # yt 4.1.4 (Debian's /usr/bin/python3) loads a snapshot written by test_io's YtFixture test.
