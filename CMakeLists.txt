@@ -79,9 +79,10 @@ isph_module(hydro     DIRS hydro             DEPS isph_tree)
 isph_module(io        DIRS io                DEPS isph_core isph_hdf5)
 isph_module(ics       DIRS ics               DEPS isph_tree GSL::gsl)
 isph_module(integrate DIRS integrate external DEPS isph_hydro isph_io isph_ics)
+isph_module(analysis  DIRS analysis          DEPS isph_hydro isph_io isph_fftw GSL::gsl)
 
 add_library(isph_lib INTERFACE)
-target_link_libraries(isph_lib INTERFACE isph_integrate isph_hydro isph_io isph_ics isph_tree isph_core)
+target_link_libraries(isph_lib INTERFACE isph_analysis isph_integrate isph_hydro isph_io isph_ics isph_tree isph_core)
 
 # ---- the command line: one file per subcommand ----
 file(GLOB ISPH_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/isph/*.cpp)
