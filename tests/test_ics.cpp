@@ -348,3 +348,23 @@ TEST(Ics, ExamplesValidate) {
     EXPECT_TRUE(problems.count(p)) << "no example for " << p;
   EXPECT_GE(n, 6u);
 }
+
+// The layer-offset lattice keeps the count, stays in its block, and every particle sees the
+// same environment (even and odd layers are equivalent by symmetry).
+TEST(Ics, OffsetLattice) {
+  const std::size_t n = 8;
+  const Points p = cubic_lattice({n, n, n}, {1.0 / n, 1.0 / n, 1.0 / n}, true);
+  ASSERT_EQ(p.size(), n * n * n);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    ASSERT_GE(p.x[i], 0.0);
+    ASSERT_LT(p.x[i], 1.0);
+    ASSERT_GE(p.y[i], 0.0);
+    ASSERT_LT(p.y[i], 1.0);
+  }
+  EXPECT_NEAR(p.x[n * n] - p.x[0], 0.5 / n, 1e-15);  // first particle of layer 1 vs layer 0
+  Box box;
+  box.periodic = {true, true, true};
+  const auto s = density_stats(p, 1.0 / p.size(), box, 1.0);
+  EXPECT_LT(s.rms, 1e-10);
+  EXPECT_NEAR(s.mean, 1.0, 0.02);
+}
