@@ -1,0 +1,191 @@
+// Density, smoothing length and grad-h term: paper eqs. (1), (2), (4).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+
+#include "hydro/gradients/common.hpp"
+#include "hydro/hydro.hpp"
+#include "hydro/soa_view.hpp"
+
+namespace isph::hydro {
+namespace {
+
+struct DensityScratch {
+  std::vector<uint32_t> cand;
+  std::vector<double> r, m;
+};
+
+struct DensityResult {
+  int iterations = 0;
+  bool bisected = false, limited = false;
+  int requeries = 0;
+  std::size_t pairs = 0;
+};
+
+// Sums over the candidate neighbours at smoothing length h (kernel is 0 beyond zeta h, so no
+// filtering is needed): rho = sum m W (eq. 1), drho = sum m dW/dh (for eqs. 2 and 4).
+template <class K>
+inline void density_sums(const double* __restrict r, const double* __restrict m, std::size_t n,
+                         double h, double& rho, double& drho) {
+  const double hinv = 1.0 / h, h3 = hinv * hinv * hinv, h4 = h3 * hinv;
+  double s = 0, ds = 0;
+#pragma omp simd reduction(+ : s, ds)
+  for (std::size_t k = 0; k < n; ++k) {
+    const double q = r[k] * hinv;
+    const double f = K::f(q), df = K::df(q);
+    s += m[k] * f;
+    ds += m[k] * (3.0 * f + q * df);
+  }
+  rho = K::norm * h3 * s;
+  drho = -K::norm * h4 * ds;
+}
+
+// Solves eq. (2) for particle i. N(h) = (4 pi/3) (zeta h)^3 rho(h) / m_i is non-decreasing in h
+// (h^3 W(r, h) = norm f(r/h) grows with h), so bisection on [lo, hi] always works; Newton's step
+// is taken while it stays strictly inside the bracket, for at most newton_max_iter iterations.
+template <class K>
+DensityResult density_kernel(std::size_t i, const NeighbourQuery& query, const detail::GasView& v,
+                             const detail::Wrap& wrap, double h0, double h_lo_lim, double h_hi_lim,
+                             const HydroParams& hp, DensityScratch& s, double& h_out,
+                             double& rho_out, double& omega_out) {
+  DensityResult res;
+  const double mi = v.m[i], xi = v.x[i], yi = v.y[i], zi = v.z[i];
+  const double Nnn = hp.neighbours, tol = hp.neighbour_tolerance * Nnn;
+  const double cN = 4.0 * std::numbers::pi / 3.0 * K::zeta * K::zeta * K::zeta / mi;
+  double h = std::clamp(h0, h_lo_lim, h_hi_lim);
+  double lo = h_lo_lim, hi = h_hi_lim;
+  bool have_lo = false, have_hi = false;
+  double r_query = -1;
+  double rho = 0, drho = 0;
+  for (;;) {
+    if (K::zeta * h >= r_query) {  // (re-)query with a margin, eq. (1) needs all j within zeta h
+      if (r_query > 0) ++res.requeries;
+      r_query = hp.query_margin * K::zeta * h;
+      s.cand.clear();
+      query(Vec3{xi, yi, zi}, r_query, s.cand);
+      const std::size_t n = s.cand.size();
+      s.r.resize(n);
+      s.m.resize(n);
+      for (std::size_t k = 0; k < n; ++k) {
+        const uint32_t j = s.cand[k];
+        double dx = v.x[j] - xi, dy = v.y[j] - yi, dz = v.z[j] - zi;
+        wrap.apply(dx, dy, dz);
+        s.r[k] = std::sqrt(dx * dx + dy * dy + dz * dz);
+        s.m[k] = v.m[j];
+      }
+    }
+    density_sums<K>(s.r.data(), s.m.data(), s.r.size(), h, rho, drho);
+    res.pairs += s.r.size();
+    ++res.iterations;
+    const double h3 = h * h * h;
+    const double N = cN * h3 * rho;
+    const double dN = cN * (3.0 * h * h * rho + h3 * drho);
+    const double err = N - Nnn;
+    if (std::abs(err) <= tol) break;
+    if (err < 0) {
+      lo = h;
+      have_lo = true;
+      if (h >= h_hi_lim) { res.limited = true; break; }
+    } else {
+      hi = h;
+      have_hi = true;
+      if (h <= h_lo_lim) { res.limited = true; break; }
+    }
+    if (res.iterations >= hp.max_iter) { res.limited = true; break; }
+    double hn = -1;
+    if (hp.density_solver == DensitySolver::Newton && res.iterations <= hp.newton_max_iter &&
+        dN > 0) {
+      hn = h - err / dN;
+      if (!(hn > lo && hn < hi)) hn = -1;
+    }
+    if (hn < 0) {  // bisection: expand until bracketed, then halve
+      if (hp.density_solver == DensitySolver::Newton) res.bisected = true;
+      if (!have_hi) hn = std::min(h * 1.26, h_hi_lim);
+      else if (!have_lo) hn = std::max(h / 1.26, h_lo_lim);
+      else hn = 0.5 * (lo + hi);
+    }
+    h = hn;
+  }
+  h_out = h;
+  rho_out = rho;
+  // eq. (4) with dh/drho = -h / (3 rho) from eq. (2).
+  omega_out = 1.0 + h / (3.0 * rho) * drho;
+  return res;
+}
+
+template <class K>
+void density_loop(Particles& p, const NeighbourQuery& query, std::span<const uint32_t> active,
+                  const HydroParams& hp, HydroStats& stats) {
+  const detail::GasView v(p);
+  const detail::Wrap wrap(p.box);
+  const std::size_t ng = p.n_gas();
+  double h_hi = hp.h_max;
+  for (int d = 0; d < 3; ++d)  // minimum image needs zeta h < L/2 (with the query margin)
+    if (p.box.periodic[d])
+      h_hi = std::min(h_hi, 0.5 * p.box.length[d] / (K::zeta * hp.query_margin) * 0.999);
+  const double h_lo = std::max(hp.h_min, 0.0) > 0 ? hp.h_min : std::numeric_limits<double>::min();
+  // First guess for h <= 0: uniform density over the box, eq. (2).
+  double mtot = 0;
+  for (std::size_t i = 0; i < ng; ++i) mtot += p.mass[i];
+  const double vol = p.box.length.x * p.box.length.y * p.box.length.z;
+  const double rho_mean = ng ? mtot / vol : 1.0;
+  const double eta = hp.eta(K::zeta);
+  double* h = p.gas.h.data();
+  double* rho = p.gas.rho.data();
+  double* omega = p.gas.omega.data();
+  double* P = p.gas.pressure.data();
+  double* cs = p.gas.sound_speed.data();
+  const double* A = p.gas.entropy_pred.data();
+  const double gamma = hp.gamma;
+  const std::ptrdiff_t na = static_cast<std::ptrdiff_t>(active.size());
+  std::size_t iters = 0, bis = 0, lim = 0, req = 0, pairs = 0;
+  int iter_max = 0;
+#pragma omp parallel reduction(+ : iters, bis, lim, req, pairs) reduction(max : iter_max)
+  {
+    DensityScratch s;
+    s.cand.reserve(256);
+    s.r.reserve(256);
+    s.m.reserve(256);
+#pragma omp for schedule(dynamic, 64)
+    for (std::ptrdiff_t k = 0; k < na; ++k) {
+      const uint32_t i = active[k];
+      const double h0 = h[i] > 0 ? h[i] : eta * std::cbrt(p.mass[i] / rho_mean);
+      double hn, rn, on;
+      const DensityResult r =
+          density_kernel<K>(i, query, v, wrap, h0, h_lo, h_hi, hp, s, hn, rn, on);
+      h[i] = hn;
+      rho[i] = rn;
+      omega[i] = on;
+      P[i] = A[i] * std::pow(rn, gamma);
+      cs[i] = std::sqrt(gamma * P[i] / rn);
+      iters += r.iterations;
+      iter_max = std::max(iter_max, r.iterations);
+      bis += r.bisected;
+      lim += r.limited;
+      req += r.requeries;
+      pairs += r.pairs;
+    }
+  }
+  stats.density_particles += active.size();
+  stats.density_iterations += iters;
+  stats.density_iterations_max = std::max(stats.density_iterations_max, iter_max);
+  stats.bisection_fallbacks += bis;
+  stats.h_limited += lim;
+  stats.requeries += req;
+  stats.pairs_density += pairs;
+}
+
+}  // namespace
+
+void compute_density(Particles& p, const NeighbourQuery& query, std::span<const uint32_t> active,
+                     const HydroParams& hp, HydroStats& stats) {
+  for (uint32_t i : active)
+    if (i >= p.n_gas()) throw std::out_of_range("compute_density: active index is not gas");
+  kernels::with_kernel(hp.kernel, [&](auto k) {
+    density_loop<decltype(k)>(p, query, active, hp, stats);
+  });
+}
+
+}  // namespace isph::hydro

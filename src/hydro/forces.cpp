@@ -1,0 +1,140 @@
+// Hydro accelerations and entropy sources: momentum eq. (13), artificial viscosity eqs. (16)-(19)
+// with the Balsara factor (20), entropy equation (21) with the AV heating and the artificial
+// conduction of eqs. (22)-(23); signal velocities and the Cullen & Dehnen (2010) limiter xi_i.
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "hydro/gradients/integral.hpp"
+#include "hydro/gradients/standard.hpp"
+#include "hydro/hydro.hpp"
+#include "hydro/soa_view.hpp"
+
+namespace isph::hydro {
+namespace {
+
+struct ForceOut {
+  double ax, ay, az;
+  double q_av;   // (1/2) sum_j m_j Pi_ij v_ij . A-bar_ij   (du/dt from AV)
+  double du_ac;  // eq. (22)
+  double v_sig;  // max_j v_ij^AV, eq. (19)
+  double R;      // CD10: sum_j sign(theta_j) m_j W_ij(h_i)
+};
+
+struct ForceConsts {
+  double balsara_w;  // 1: f_ij = (f_i + f_j)/2; 0: f_ij = 1
+  double alpha_c;    // alpha^C of eq. (22), 0 when conduction is off
+  double gm1_inv;    // 1 / (gamma - 1)
+};
+
+// All pair terms use Delta = r_j - r_i, A_i = A_ij(h_i), A_j = A~_ij(h_j) and
+// A-bar = (A_i + A_j)/2 (eq. 17); exchanging i and j flips the sign of A_i, A_j, A-bar and of
+// every pair force below, so sum_i m_i a_i = 0 to rounding over symmetric lists.
+template <class K, class S>
+inline void force_kernel(std::size_t i, std::span<const uint32_t> nbrs, const detail::GasView& v,
+                         const detail::Wrap& wrap, const ForceConsts& fc, ForceOut& out) {
+  const double xi = v.x[i], yi = v.y[i], zi = v.z[i];
+  const double vxi = v.vx[i], vyi = v.vy[i], vzi = v.vz[i];
+  const double hinv_i = 1.0 / v.h[i], rhoi = v.rho[i];
+  const double pi_i = v.P[i] / (v.omega[i] * rhoi * rhoi);
+  const double ci = v.cs[i], alphai = v.alpha[i], fi = v.balsara[i];
+  const double ui = v.P[i] / rhoi * fc.gm1_inv;  // u = A rho^(gamma-1)/(gamma-1) = P/((gamma-1) rho)
+  const double c0 = v.c0[i], c1 = v.c1[i], c2 = v.c2[i], c3 = v.c3[i], c4 = v.c4[i],
+               c5 = v.c5[i], fbi = v.fb[i];
+  const double bw = fc.balsara_w, ac = fc.alpha_c, gm1_inv = fc.gm1_inv;
+  const uint32_t* nb = nbrs.data();
+  const std::size_t n = nbrs.size();
+  double ax = 0, ay = 0, az = 0, qav = 0, duac = 0, vsig = 0, R = 0;
+#pragma omp simd reduction(+ : ax, ay, az, qav, duac, R) reduction(max : vsig)
+  for (std::size_t k = 0; k < n; ++k) {
+    const uint32_t j = nb[k];
+    double dx = v.x[j] - xi, dy = v.y[j] - yi, dz = v.z[j] - zi;
+    wrap.apply(dx, dy, dz);
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double rinv = r > 0 ? 1.0 / r : 0.0;
+    const double hinv_j = 1.0 / v.h[j], rhoj = v.rho[j], mj = v.m[j];
+    // eqs. (11)-(12)
+    const gradients::G3 Ai = S::template A<K>(c0, c1, c2, c3, c4, c5, fbi, dx, dy, dz, r, rinv, hinv_i);
+    const gradients::G3 Aj = S::template A<K>(v.c0[j], v.c1[j], v.c2[j], v.c3[j], v.c4[j], v.c5[j],
+                                              double(v.fb[j]), dx, dy, dz, r, rinv, hinv_j);
+    const double pi_j = v.P[j] / (v.omega[j] * rhoj * rhoj);
+    // AV, eqs. (17)-(19): v_ij = v_i - v_j, r_ij = r_i - r_j = -Delta.
+    const double vijx = vxi - v.vx[j], vijy = vyi - v.vy[j], vijz = vzi - v.vz[j];
+    const double vr = -(vijx * dx + vijy * dy + vijz * dz);  // v_ij . r_ij
+    const double mu = std::min(vr, 0.0) * rinv;
+    const double vs = ci + v.cs[j] - 3.0 * mu;
+    const double rho_ij = 0.5 * (rhoi + rhoj);
+    const double f_ij = 1.0 + bw * (0.5 * (fi + v.balsara[j]) - 1.0);
+    const double Pi = -0.5 * (alphai + v.alpha[j]) * 0.5 * vs * mu / rho_ij * f_ij;  // eq. (18), >= 0
+    const double abx = 0.5 * (Ai.x + Aj.x), aby = 0.5 * (Ai.y + Aj.y), abz = 0.5 * (Ai.z + Aj.z);
+    // eq. (13) + eq. (16)
+    ax -= mj * (pi_i * Ai.x + pi_j * Aj.x + Pi * abx);
+    ay -= mj * (pi_i * Ai.y + pi_j * Aj.y + Pi * aby);
+    az -= mj * (pi_i * Ai.z + pi_j * Aj.z + Pi * abz);
+    qav += 0.5 * mj * Pi * (vijx * abx + vijy * aby + vijz * abz);
+    // eqs. (22)-(23): Delta^{ij} . A-bar = -(Delta . A-bar); v^AC = |v_ij . r_ij| / r_ij.
+    const double uj = v.P[j] / rhoj * gm1_inv;
+    const double vac = std::abs(vr) * rinv;
+    duac -= mj * vac / rho_ij * ac * (ui - uj) * (dx * abx + dy * aby + dz * abz) * rinv;
+    vsig = std::max(vsig, vs);
+    const double sgn = double(v.div_v[j] > 0) - double(v.div_v[j] < 0);
+    R += sgn * mj * gradients::w_of<K>(r, hinv_i);
+  }
+  out = {ax, ay, az, qav, duac, vsig, R};
+}
+
+template <class K, class S>
+void force_loop(Particles& p, const tree::NeighbourList& nl, std::span<const uint32_t> active,
+                const HydroParams& hp, HydroStats& stats) {
+  const detail::GasView v(p);
+  const detail::Wrap wrap(p.box);
+  const ForceConsts fc{hp.balsara ? 1.0 : 0.0, hp.conduction ? hp.conduction_alpha : 0.0,
+                       1.0 / (hp.gamma - 1.0)};
+  auto& g = p.gas;
+  const double gamma = hp.gamma;
+  const std::ptrdiff_t na = static_cast<std::ptrdiff_t>(active.size());
+  std::size_t pairs = 0;
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : pairs)
+  for (std::ptrdiff_t k = 0; k < na; ++k) {
+    const uint32_t i = active[k];
+    const auto nbrs = nl.of(static_cast<std::size_t>(k));
+    ForceOut o;
+    force_kernel<K, S>(i, nbrs, v, wrap, fc, o);
+    pairs += nbrs.size();
+    p.ax[i] = o.ax;
+    p.ay[i] = o.ay;
+    p.az[i] = o.az;
+    const double rho = g.rho[i];
+    g.du_dt_cond[i] = o.du_ac;
+    g.dentropy_dt[i] = (gamma - 1.0) / std::pow(rho, gamma - 1.0) * (o.q_av + o.du_ac);  // eq. (21)
+    g.v_sig[i] = o.v_sig;
+    // CD10 eq. (18): xi = |2(1-R)^4 theta|^2 / (|2(1-R)^4 theta|^2 + tr(S S^T)); the shear norm
+    // was left in alpha_loc by compute_gradients.
+    const double R = o.R / rho, omr = 1.0 - R;
+    const double t = 2.0 * omr * omr * omr * omr * g.div_v[i];
+    const double num = t * t, den = num + g.alpha_loc[i];
+    g.alpha_loc[i] = den > 0 ? num / den : 0.0;
+  }
+  stats.pairs_forces += pairs;
+}
+
+}  // namespace
+
+void compute_forces(Particles& p, const tree::NeighbourList& nl, std::span<const uint32_t> active,
+                    const HydroParams& hp, HydroStats& stats) {
+  if (nl.size() != active.size())
+    throw std::invalid_argument("compute_forces: one neighbour list per active particle");
+  kernels::with_kernel(hp.kernel, [&](auto k) {
+    using K = decltype(k);
+    switch (hp.gradients) {
+      case GradientScheme::Integral:
+        force_loop<K, gradients::Integral>(p, nl, active, hp, stats);
+        break;
+      case GradientScheme::Standard:
+        force_loop<K, gradients::Standard>(p, nl, active, hp, stats);
+        break;
+    }
+  });
+}
+
+}  // namespace isph::hydro

@@ -1,0 +1,169 @@
+// Velocity gradients: tau matrix and its inverse (eq. 9), div v (eq. 14), curl v (eq. 15), the
+// Balsara factor (eq. 20) and the shear norm needed by the Cullen & Dehnen (2010) limiter.
+#include <cmath>
+#include <stdexcept>
+
+#include "hydro/gradients/integral.hpp"
+#include "hydro/gradients/standard.hpp"
+#include "hydro/hydro.hpp"
+#include "hydro/soa_view.hpp"
+
+namespace isph::hydro {
+namespace {
+
+struct GradOut {
+  double c[6] = {0, 0, 0, 0, 0, 0};
+  double fb = 0;
+  double D[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  // D[3a+b] = d v_a / d x_b
+};
+
+// tau_ab(i) = sum_j (m_j/rho_j) Delta_a Delta_b W(r_ij, h_i), eq. (9); C = tau^-1 computed on
+// tau / h_i^2 (entries O(1)) by the adjugate. Returns false (fallback) if det <= 0 or the
+// Frobenius condition number ||tau'|| ||tau'^-1|| (>= the 2-norm one) exceeds cond_max.
+template <class K>
+inline bool tau_inverse(std::size_t i, std::span<const uint32_t> nbrs, const detail::GasView& v,
+                        const detail::Wrap& wrap, double cond_max, double* c) {
+  const double xi = v.x[i], yi = v.y[i], zi = v.z[i], hinv = 1.0 / v.h[i];
+  const uint32_t* nb = nbrs.data();
+  const std::size_t n = nbrs.size();
+  double txx = 0, txy = 0, txz = 0, tyy = 0, tyz = 0, tzz = 0;
+#pragma omp simd reduction(+ : txx, txy, txz, tyy, tyz, tzz)
+  for (std::size_t k = 0; k < n; ++k) {
+    const uint32_t j = nb[k];
+    double dx = v.x[j] - xi, dy = v.y[j] - yi, dz = v.z[j] - zi;
+    wrap.apply(dx, dy, dz);
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double w = v.m[j] / v.rho[j] * gradients::w_of<K>(r, hinv);
+    txx += w * dx * dx;
+    txy += w * dx * dy;
+    txz += w * dx * dz;
+    tyy += w * dy * dy;
+    tyz += w * dy * dz;
+    tzz += w * dz * dz;
+  }
+  const double s = hinv * hinv;
+  const double a = txx * s, b = txy * s, cc = txz * s, d = tyy * s, e = tyz * s, f = tzz * s;
+  const double A00 = d * f - e * e, A01 = cc * e - b * f, A02 = b * e - cc * d;
+  const double A11 = a * f - cc * cc, A12 = b * cc - a * e, A22 = a * d - b * b;
+  const double det = a * A00 + b * A01 + cc * A02;
+  if (!(det > 0)) return false;
+  const double id = 1.0 / det;
+  const double i0 = A00 * id, i1 = A01 * id, i2 = A02 * id, i3 = A11 * id, i4 = A12 * id,
+               i5 = A22 * id;
+  const double nt = a * a + d * d + f * f + 2 * (b * b + cc * cc + e * e);
+  const double ni = i0 * i0 + i3 * i3 + i5 * i5 + 2 * (i1 * i1 + i2 * i2 + i4 * i4);
+  const double cond = std::sqrt(nt * ni);
+  if (!(cond <= cond_max)) return false;
+  c[0] = i0 * s;
+  c[1] = i1 * s;
+  c[2] = i2 * s;
+  c[3] = i3 * s;
+  c[4] = i4 * s;
+  c[5] = i5 * s;
+  return true;
+}
+
+// D_ab(i) = sum_j V_j (v_j - v_i)_a A_b,ij(h_i): the full velocity gradient with the scheme's
+// A_ij (eqs. 11, 14, 15). V_j = scheme volume element.
+template <class K, class S>
+inline void gradient_kernel(std::size_t i, std::span<const uint32_t> nbrs,
+                            const detail::GasView& v, const detail::Wrap& wrap, double cond_max,
+                            GradOut& out) {
+  if constexpr (S::needs_matrix) {
+    if (!tau_inverse<K>(i, nbrs, v, wrap, cond_max, out.c)) {
+      for (double& c : out.c) c = 0;
+      out.fb = 1;
+    }
+  }
+  const double c0 = out.c[0], c1 = out.c[1], c2 = out.c[2], c3 = out.c[3], c4 = out.c[4],
+               c5 = out.c[5], fb = out.fb;
+  const double xi = v.x[i], yi = v.y[i], zi = v.z[i], hinv = 1.0 / v.h[i], rhoi = v.rho[i];
+  const double vxi = v.vx[i], vyi = v.vy[i], vzi = v.vz[i];
+  const uint32_t* nb = nbrs.data();
+  const std::size_t n = nbrs.size();
+  double dxx = 0, dxy = 0, dxz = 0, dyx = 0, dyy = 0, dyz = 0, dzx = 0, dzy = 0, dzz = 0;
+#pragma omp simd reduction(+ : dxx, dxy, dxz, dyx, dyy, dyz, dzx, dzy, dzz)
+  for (std::size_t k = 0; k < n; ++k) {
+    const uint32_t j = nb[k];
+    double dx = v.x[j] - xi, dy = v.y[j] - yi, dz = v.z[j] - zi;
+    wrap.apply(dx, dy, dz);
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double rinv = r > 0 ? 1.0 / r : 0.0;
+    const gradients::G3 g = S::template A<K>(c0, c1, c2, c3, c4, c5, fb, dx, dy, dz, r, rinv, hinv);
+    const double V = S::volume(v.m[j], rhoi, v.rho[j]);
+    const double ux = V * (v.vx[j] - vxi), uy = V * (v.vy[j] - vyi), uz = V * (v.vz[j] - vzi);
+    dxx += ux * g.x;
+    dxy += ux * g.y;
+    dxz += ux * g.z;
+    dyx += uy * g.x;
+    dyy += uy * g.y;
+    dyz += uy * g.z;
+    dzx += uz * g.x;
+    dzy += uz * g.y;
+    dzz += uz * g.z;
+  }
+  out.D[0] = dxx; out.D[1] = dxy; out.D[2] = dxz;
+  out.D[3] = dyx; out.D[4] = dyy; out.D[5] = dyz;
+  out.D[6] = dzx; out.D[7] = dzy; out.D[8] = dzz;
+}
+
+template <class K, class S>
+void gradient_loop(Particles& p, const tree::NeighbourList& nl, std::span<const uint32_t> active,
+                   const HydroParams& hp, HydroStats& stats) {
+  const detail::GasView v(p);
+  const detail::Wrap wrap(p.box);
+  auto& g = p.gas;
+  const std::ptrdiff_t na = static_cast<std::ptrdiff_t>(active.size());
+  std::size_t nfb = 0, pairs = 0;
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : nfb, pairs)
+  for (std::ptrdiff_t k = 0; k < na; ++k) {
+    const uint32_t i = active[k];
+    const auto nbrs = nl.of(static_cast<std::size_t>(k));
+    GradOut o;
+    gradient_kernel<K, S>(i, nbrs, v, wrap, hp.isph_condition_max, o);
+    pairs += nbrs.size() * (S::needs_matrix ? 2 : 1);
+    for (int a = 0; a < 6; ++a) g.c[a][i] = o.c[a];
+    g.isph_fallback[i] = o.fb > 0 ? 1 : 0;
+    nfb += o.fb > 0;
+    const double* D = o.D;
+    const double div = D[0] + D[4] + D[8];                       // eq. (14)
+    const double cx = D[7] - D[5], cy = D[2] - D[6], cz = D[3] - D[1];  // eq. (15)
+    g.div_v[i] = div;
+    g.curl_x[i] = cx;
+    g.curl_y[i] = cy;
+    g.curl_z[i] = cz;
+    const double curl = std::sqrt(cx * cx + cy * cy + cz * cz);
+    const double eps = hp.balsara_epsilon * g.sound_speed[i] / g.h[i];
+    const double den = std::abs(div) + curl + eps;
+    g.balsara[i] = den > 0 ? std::abs(div) / den : 1.0;  // eq. (20)
+    // CD10 shear: S = sym(D) - (div/3) 1, tr(S S^T) (scratch in alpha_loc, see hydro.hpp).
+    const double t = div / 3.0;
+    const double sxx = D[0] - t, syy = D[4] - t, szz = D[8] - t;
+    const double sxy = 0.5 * (D[1] + D[3]), sxz = 0.5 * (D[2] + D[6]), syz = 0.5 * (D[5] + D[7]);
+    g.alpha_loc[i] = sxx * sxx + syy * syy + szz * szz + 2 * (sxy * sxy + sxz * sxz + syz * syz);
+  }
+  stats.isph_fallbacks += nfb;
+  stats.pairs_gradients += pairs;
+}
+
+}  // namespace
+
+void compute_gradients(Particles& p, const tree::NeighbourList& nl,
+                       std::span<const uint32_t> active, const HydroParams& hp,
+                       HydroStats& stats) {
+  if (nl.size() != active.size())
+    throw std::invalid_argument("compute_gradients: one neighbour list per active particle");
+  kernels::with_kernel(hp.kernel, [&](auto k) {
+    using K = decltype(k);
+    switch (hp.gradients) {
+      case GradientScheme::Integral:
+        gradient_loop<K, gradients::Integral>(p, nl, active, hp, stats);
+        break;
+      case GradientScheme::Standard:
+        gradient_loop<K, gradients::Standard>(p, nl, active, hp, stats);
+        break;
+    }
+  });
+}
+
+}  // namespace isph::hydro

@@ -1,0 +1,81 @@
+#pragma once
+// Hydrodynamics of the gas (paper Sect. 2): density and smoothing lengths (eqs. 1-4), velocity
+// gradients with the ISPH or standard estimator (eqs. 9-15, 20), forces and entropy sources
+// (eqs. 13, 16-23) and the Cullen & Dehnen (2010) AV switch. All loops act on gas particles
+// 0..n_gas-1 at the current time: positions x/y/z, predicted velocities gas.vpx/vpy/vpz and
+// predicted entropies gas.entropy_pred. `active` lists the gas particles to update; the others
+// enter only as neighbours with their stored values (rho, h, omega, P, c, alpha, balsara, C, ...).
+//
+// Call order per force evaluation: compute_density -> compute_gradients -> compute_forces ->
+// update_viscosity (with the active particles' time steps).
+//
+// gas.alpha_loc doubles as CD10 scratch (GasFields has no dedicated slots): after
+// compute_gradients it holds tr(S S^T) of the traceless shear, after compute_forces the limiter
+// xi_i, after update_viscosity the target alpha_loc,i.
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <vector>
+
+#include "core/particles.hpp"
+#include "core/vec3.hpp"
+#include "hydro/params.hpp"
+#include "tree/octree.hpp"
+
+namespace isph::hydro {
+
+struct HydroStats {
+  std::size_t density_particles = 0;    // particles solved by compute_density
+  std::size_t density_iterations = 0;   // total root-finder iterations (evaluations of rho(h))
+  int density_iterations_max = 0;
+  std::size_t bisection_fallbacks = 0;  // particles where Newton left the bracket / stalled
+  std::size_t requeries = 0;            // neighbour re-queries because h outgrew the query radius
+  std::size_t h_limited = 0;            // h clamped to a limit or not converged in max_iter
+  std::size_t isph_fallbacks = 0;       // ill-conditioned tau: kernel gradient used (eq. 9)
+  std::size_t pairs_density = 0, pairs_gradients = 0, pairs_forces = 0;  // interactions
+  double density_iterations_mean() const {
+    return density_particles ? double(density_iterations) / double(density_particles) : 0.0;
+  }
+  void reset() { *this = HydroStats{}; }
+};
+
+// Appends to `out` the gas indices j with |x_j - p| < radius (minimum image where periodic);
+// must be callable concurrently from several threads.
+using NeighbourQuery =
+    std::function<void(const Vec3& p, double radius, std::vector<uint32_t>& out)>;
+
+// Eqs. (1), (2), (4): solves h_i = eta (m_i/rho_i)^(1/3) for the active particles (a safeguarded
+// Newton-Raphson on N(h) = 4 pi (zeta h)^3 rho(h) / (3 m_i) = N_nn with bisection fallback),
+// sets h, rho, omega, pressure = A rho^gamma and sound_speed = sqrt(gamma P / rho).
+// Uses the current h as first guess (h <= 0: guess from the mean density of the box).
+void compute_density(Particles& p, const tree::Octree& gas_tree, std::span<const uint32_t> active,
+                     const HydroParams& hp, HydroStats& stats);
+void compute_density(Particles& p, const NeighbourQuery& query, std::span<const uint32_t> active,
+                     const HydroParams& hp, HydroStats& stats);
+
+// Eqs. (9), (14), (15), (20): list k of `nl` belongs to active[k] and must be symmetric
+// (j with |x_ij| < max(zeta h_i, zeta h_j)). Integral scheme: C = tau^-1 (tau rescaled by
+// 1/h^2; if cond_F(tau/h^2) > isph_condition_max or det <= 0, isph_fallback = 1 and the kernel
+// gradient is used for that particle). Fills div_v, curl_*, balsara and the CD10 shear scratch.
+void compute_gradients(Particles& p, const tree::NeighbourList& nl,
+                       std::span<const uint32_t> active, const HydroParams& hp, HydroStats& stats);
+
+// Eqs. (13), (16)-(19), (21)-(23): SETS ax, ay, az (hydro only) and gas.dentropy_dt of the
+// active particles, gas.du_dt_cond (eq. 22), gas.v_sig = max_j v_ij^AV (eq. 19) and the CD10
+// limiter xi_i (in gas.alpha_loc). Same list convention as compute_gradients.
+void compute_forces(Particles& p, const tree::NeighbourList& nl, std::span<const uint32_t> active,
+                    const HydroParams& hp, HydroStats& stats);
+
+// Cullen & Dehnen (2010) AV parameter of the active particles; dt_active[k] is the time since
+// particle active[k]'s previous update (d theta/dt = (div_v - div_v_old)/dt; dt = 0: no rise,
+// no decay). Then div_v_old = div_v. viscosity = constant: alpha = alpha_max.
+void update_viscosity(Particles& p, std::span<const uint32_t> active,
+                      std::span<const double> dt_active, const HydroParams& hp);
+
+// courant * h_i / v_sig,i (v_sig = 0: 2 c_i instead; both 0: +infinity).
+double hydro_timestep(const Particles& p, std::size_t i, const HydroParams& hp);
+// sum_i m_i A_i rho_i^(gamma-1) / (gamma-1) with A = entropy_pred.
+double thermal_energy(const Particles& p, double gamma);
+
+}  // namespace isph::hydro

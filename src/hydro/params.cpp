@@ -1,0 +1,35 @@
+#include "hydro/params.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace isph::hydro {
+
+double HydroParams::eta(double zeta) const {
+  return std::cbrt(3.0 * neighbours / (4.0 * std::numbers::pi)) / zeta;
+}
+
+HydroParams HydroParams::from_config(const Config& cfg) {
+  HydroParams p;
+  p.gradients = cfg.get_string("hydro.gradients") == "standard" ? GradientScheme::Standard
+                                                                : GradientScheme::Integral;
+  p.kernel = kernels::kernel_from_name(cfg.get_string("hydro.kernel"));
+  p.neighbours = static_cast<double>(cfg.get_int("hydro.neighbours"));
+  p.neighbour_tolerance = cfg.get_float("hydro.neighbour_tolerance");
+  p.gamma = cfg.get_float("hydro.gamma");
+  p.viscosity = cfg.get_string("hydro.viscosity") == "constant" ? ViscosityScheme::Constant
+                                                                : ViscosityScheme::CD10;
+  p.alpha_min = cfg.get_float("hydro.alpha_min");
+  p.alpha_max = cfg.get_float("hydro.alpha_max");
+  if (p.alpha_min > p.alpha_max) cfg.fail("hydro.alpha_min", "must not exceed hydro.alpha_max");
+  p.cd10_decay = cfg.get_float("hydro.cd10_decay");
+  p.balsara = cfg.get_bool("hydro.balsara");
+  p.conduction = cfg.get_bool("hydro.conduction");
+  p.conduction_alpha = cfg.get_float("hydro.conduction_alpha");
+  p.courant = cfg.get_float("hydro.courant");
+  p.isph_condition_max = cfg.get_float("hydro.isph_condition_max");
+  p.min_entropy = cfg.get_float("hydro.min_entropy");
+  return p;
+}
+
+}  // namespace isph::hydro

@@ -1,0 +1,47 @@
+#pragma once
+// Run-time parameters of the hydro module ([hydro] table of the run configuration), read once.
+#include <cstdint>
+#include <limits>
+
+#include "core/config.hpp"
+#include "kernels/sph_kernels.hpp"
+
+namespace isph::hydro {
+
+// Gradient estimator replacing the kernel gradient in eqs. (3), (14)-(17), (22):
+// Integral = ISPH, eqs. (5)-(12) (Garcia-Senz et al. 2012); Standard = kernel gradients.
+enum class GradientScheme { Integral, Standard };
+enum class ViscosityScheme { CD10, Constant };
+// Root finder for eq. (2): safeguarded Newton-Raphson (default) or pure bisection (tests).
+enum class DensitySolver { Newton, Bisection };
+
+struct HydroParams {
+  GradientScheme gradients = GradientScheme::Integral;
+  kernels::KernelKind kernel = kernels::KernelKind::M4;
+  double neighbours = 32;            // N_nn of eq. (2)
+  double neighbour_tolerance = 1e-4; // relative tolerance on N_nn
+  double gamma = 5.0 / 3.0;
+  ViscosityScheme viscosity = ViscosityScheme::CD10;
+  double alpha_min = 0.1, alpha_max = 1.5;
+  double cd10_decay = 0.1;           // l of tau_i = h_i / (2 l v_sig,i)
+  bool balsara = true;               // f_ij of eq. (18)-(20)
+  bool conduction = true;            // eqs. (22)-(23)
+  double conduction_alpha = 1.0;     // alpha^C of eq. (22)
+  double courant = 0.3;
+  double isph_condition_max = 1e8;   // largest cond(tau / h^2) accepted, else kernel gradient
+  double min_entropy = 0.0;          // floor on A (applied by the integrator)
+  // Not in the configuration: solver controls.
+  DensitySolver density_solver = DensitySolver::Newton;
+  int newton_max_iter = 20;          // then bisection on the bracket
+  int max_iter = 200;                // total iterations before giving up (counted as h_limited)
+  double query_margin = 1.2;         // neighbour query radius = margin * zeta * h
+  double h_min = 0.0;                // limits on h (h_max also capped by the periodic box)
+  double h_max = std::numeric_limits<double>::infinity();
+  double balsara_epsilon = 1e-4;     // f_i = |div| / (|div| + |curl| + eps c_i / h_i), eq. (20)
+
+  // eta of eq. (2): N_nn = 4 pi (zeta eta)^3 / 3.
+  double eta(double zeta) const;
+  static HydroParams from_config(const Config& cfg);
+};
+
+}  // namespace isph::hydro

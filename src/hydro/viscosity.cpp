@@ -1,0 +1,69 @@
+// Cullen & Dehnen (2010) time-dependent AV parameter (paper Sect. 2.3), time step and thermal
+// energy.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "hydro/hydro.hpp"
+
+namespace isph::hydro {
+
+void update_viscosity(Particles& p, std::span<const uint32_t> active,
+                      std::span<const double> dt_active, const HydroParams& hp) {
+  if (dt_active.size() != active.size())
+    throw std::invalid_argument("update_viscosity: one time step per active particle");
+  auto& g = p.gas;
+  const std::ptrdiff_t na = static_cast<std::ptrdiff_t>(active.size());
+  const bool constant = hp.viscosity == ViscosityScheme::Constant;
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < na; ++k) {
+    const uint32_t i = active[k];
+    const double dt = dt_active[k];
+    if (constant) {
+      g.alpha[i] = hp.alpha_max;
+      g.alpha_loc[i] = hp.alpha_max;
+      g.div_v_old[i] = g.div_v[i];
+      continue;
+    }
+    // d theta / dt from the values at the two force evaluations (theta interpolated in time).
+    const double dtheta = dt > 0 ? (g.div_v[i] - g.div_v_old[i]) / dt : 0.0;
+    const double xi = g.alpha_loc[i];  // limiter from compute_forces
+    const double Ai = xi * std::max(-dtheta, 0.0);
+    const double h = g.h[i];
+    double vs = g.v_sig[i];
+    if (!(vs > 0)) vs = 2.0 * g.sound_speed[i];
+    const double h2A = h * h * Ai;
+    const double den = vs * vs + h2A;
+    const double aloc = den > 0 ? hp.alpha_max * h2A / den : 0.0;
+    double a = g.alpha[i];
+    if (a < aloc) {
+      a = aloc;
+    } else if (vs > 0 && dt > 0) {
+      const double tau = h / (2.0 * hp.cd10_decay * vs);
+      a = aloc + (a - aloc) * std::exp(-dt / tau);
+    }
+    g.alpha[i] = std::clamp(a, hp.alpha_min, hp.alpha_max);
+    g.alpha_loc[i] = aloc;
+    g.div_v_old[i] = g.div_v[i];
+  }
+}
+
+double hydro_timestep(const Particles& p, std::size_t i, const HydroParams& hp) {
+  double vs = p.gas.v_sig[i];
+  if (!(vs > 0)) vs = 2.0 * p.gas.sound_speed[i];
+  if (!(vs > 0)) return std::numeric_limits<double>::infinity();
+  return hp.courant * p.gas.h[i] / vs;
+}
+
+double thermal_energy(const Particles& p, double gamma) {
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p.n_gas());
+  const auto& g = p.gas;
+  double e = 0;
+#pragma omp parallel for reduction(+ : e) schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i)
+    e += p.mass[i] * g.entropy_pred[i] * std::pow(g.rho[i], gamma - 1.0);
+  return e / (gamma - 1.0);
+}
+
+}  // namespace isph::hydro

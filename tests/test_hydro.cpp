@@ -1,0 +1,488 @@
+// Hydro loops (paper Sect. 2): density and h (eqs. 1-4), ISPH vs standard gradients (eqs. 9-15),
+// zeroth-order error, conservation, AV (eqs. 16-21), CD10 switch, conduction (eqs. 22-23).
+// Particle sets are built here (cubic lattices, seeded perturbations); neighbours by brute force.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <random>
+
+#include "hydro/gradients/integral.hpp"
+#include "hydro/gradients/standard.hpp"
+#include "hydro/hydro.hpp"
+#include "support/brute_neighbours.hpp"
+
+using namespace isph;
+using namespace isph::hydro;
+
+namespace {
+
+constexpr double kGamma = 5.0 / 3.0;
+
+// n^3 lattice in [0, L)^3 with spacing L/n, mass so that rho = rho0; positions displaced by
+// `perturb` * spacing * U(-1/2, 1/2) per component.
+Particles make_lattice(int n, bool periodic, double perturb, unsigned seed, double L = 1.0,
+                       double rho0 = 1.0) {
+  Particles p;
+  const std::size_t N = std::size_t(n) * n * n;
+  p.resize({N, 0, 0, 0, 0, 0});
+  p.box.length = {L, L, L};
+  p.box.periodic = {periodic, periodic, periodic};
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(-0.5, 0.5);
+  const double dx = L / n;
+  std::size_t k = 0;
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      for (int c = 0; c < n; ++c, ++k) {
+        double pos[3] = {(a + 0.5) * dx, (b + 0.5) * dx, (c + 0.5) * dx};
+        for (double& q : pos) q += perturb * dx * U(rng);
+        p.x[k] = p.box.wrap(pos[0], 0);
+        p.y[k] = p.box.wrap(pos[1], 1);
+        p.z[k] = p.box.wrap(pos[2], 2);
+        p.mass[k] = rho0 * dx * dx * dx;
+        p.id[k] = k;
+        p.gas.entropy_pred[k] = p.gas.entropy[k] = 1.0;
+        p.gas.alpha[k] = 1.0;
+      }
+  return p;
+}
+
+std::vector<uint32_t> all_gas(const Particles& p) {
+  std::vector<uint32_t> a(p.n_gas());
+  for (std::size_t i = 0; i < a.size(); ++i) a[i] = uint32_t(i);
+  return a;
+}
+
+NeighbourQuery brute(const Particles& p) {
+  return [&p](const Vec3& c, double r, std::vector<uint32_t>& out) {
+    test::brute_query(p.x.data(), p.y.data(), p.z.data(), p.n_gas(), p.box, c, r, out);
+  };
+}
+
+tree::NeighbourList sym_lists(const Particles& p, std::span<const uint32_t> active) {
+  std::vector<double> rad(p.n_gas());
+  for (std::size_t i = 0; i < rad.size(); ++i) rad[i] = 2.0 * p.gas.h[i];  // zeta = 2
+  return test::brute_symmetric_lists(p.x.data(), p.y.data(), p.z.data(), p.n_gas(), p.box,
+                                     rad.data(), active);
+}
+
+HydroParams base_params(GradientScheme s = GradientScheme::Integral) {
+  HydroParams hp;
+  hp.gradients = s;
+  hp.gamma = kGamma;
+  return hp;
+}
+
+// Density + symmetric lists + gradients (+ forces).
+tree::NeighbourList prepare(Particles& p, const HydroParams& hp, HydroStats& st) {
+  const auto act = all_gas(p);
+  compute_density(p, brute(p), act, hp, st);
+  auto nl = sym_lists(p, act);
+  compute_gradients(p, nl, act, hp, st);
+  return nl;
+}
+
+// Weighted neighbour number (4 pi/3) (2h)^3 rho / m, recomputed by brute force (eqs. 1-2).
+double weighted_n(const Particles& p, std::size_t i) {
+  double rho = 0;
+  for (std::size_t j = 0; j < p.n_gas(); ++j) {
+    const Vec3 d = p.box.separation(p.pos(j), p.pos(i));
+    rho += p.mass[j] * kernels::W<kernels::M4>(norm(d), p.gas.h[i]);
+  }
+  const double R = 2 * p.gas.h[i];
+  return 4.0 * std::numbers::pi / 3.0 * R * R * R * rho / p.mass[i];
+}
+
+}  // namespace
+
+TEST(HydroDensity, UniformLattice) {
+  Particles p = make_lattice(12, true, 0.0, 1);
+  HydroParams hp = base_params();
+  HydroStats st;
+  compute_density(p, brute(p), all_gas(p), hp, st);
+  double max_drho = 0, max_domega = 0, max_dn = 0;
+  for (std::size_t i = 0; i < p.n_gas(); ++i) {
+    max_drho = std::max(max_drho, std::abs(p.gas.rho[i] - 1.0));
+    max_domega = std::max(max_domega, std::abs(p.gas.omega[i] - 1.0));
+    max_dn = std::max(max_dn, std::abs(weighted_n(p, i) - 32.0) / 32.0);
+    EXPECT_NEAR(p.gas.pressure[i], std::pow(p.gas.rho[i], kGamma), 1e-12);
+    EXPECT_NEAR(p.gas.sound_speed[i], std::sqrt(kGamma * p.gas.pressure[i] / p.gas.rho[i]), 1e-12);
+  }
+  std::size_t count = 0;  // discrete count within zeta h of particle 0
+  for (std::size_t j = 0; j < p.n_gas(); ++j)
+    count += norm(p.box.separation(p.pos(j), p.pos(0))) < 2 * p.gas.h[0];
+  std::printf("lattice: max|rho-1| = %.3e  max|Omega-1| = %.3e  max|N-32|/32 = %.3e  h/dx = %.5f"
+              "  discrete count = %zu  iters mean %.2f max %d\n",
+              max_drho, max_domega, max_dn, p.gas.h[0] * 12, count, st.density_iterations_mean(),
+              st.density_iterations_max);
+  EXPECT_LT(max_drho, 1e-3);
+  EXPECT_LT(max_dn, 1.01 * hp.neighbour_tolerance);
+  EXPECT_LT(max_domega, 3e-2);
+  EXPECT_EQ(st.h_limited, 0u);
+}
+
+TEST(HydroDensity, PerturbedLatticeConverges) {
+  Particles p = make_lattice(12, true, 0.4, 7);
+  HydroParams hp = base_params();
+  HydroStats st;
+  compute_density(p, brute(p), all_gas(p), hp, st);
+  double max_dn = 0;
+  for (std::size_t i = 0; i < p.n_gas(); ++i)
+    max_dn = std::max(max_dn, std::abs(weighted_n(p, i) - 32.0) / 32.0);
+  std::printf("perturbed: max|N-32|/32 = %.3e  iters mean %.2f max %d  bisection %zu requery %zu\n",
+              max_dn, st.density_iterations_mean(), st.density_iterations_max,
+              st.bisection_fallbacks, st.requeries);
+  EXPECT_LT(max_dn, 1.01 * hp.neighbour_tolerance);
+  EXPECT_EQ(st.h_limited, 0u);
+  EXPECT_LE(st.density_iterations_max, hp.newton_max_iter);
+  // From a bad first guess (h far too large and far too small) it still converges.
+  for (double f : {4.0, 0.2}) {
+    Particles q = p;
+    for (auto& h : q.gas.h) h *= f;
+    HydroStats s2;
+    compute_density(q, brute(q), all_gas(q), hp, s2);
+    EXPECT_EQ(s2.h_limited, 0u);
+    for (std::size_t i = 0; i < p.n_gas(); i += 97)
+      EXPECT_NEAR(q.gas.h[i] / p.gas.h[i], 1.0, 1e-4) << "guess factor " << f;
+  }
+}
+
+TEST(HydroDensity, NewtonAndBisectionAgree) {
+  Particles p = make_lattice(10, true, 0.3, 3);
+  HydroParams hp = base_params();
+  hp.neighbour_tolerance = 1e-10;
+  Particles q = p;
+  HydroStats s1, s2;
+  compute_density(p, brute(p), all_gas(p), hp, s1);
+  hp.density_solver = DensitySolver::Bisection;
+  compute_density(q, brute(q), all_gas(q), hp, s2);
+  double md = 0;
+  for (std::size_t i = 0; i < p.n_gas(); ++i)
+    md = std::max(md, std::abs(p.gas.h[i] / q.gas.h[i] - 1.0));
+  std::printf("newton iters mean %.2f, bisection iters mean %.2f, max rel dh %.2e\n",
+              s1.density_iterations_mean(), s2.density_iterations_mean(), md);
+  EXPECT_LT(md, 1e-9);
+  EXPECT_EQ(s1.h_limited + s2.h_limited, 0u);
+  EXPECT_LT(s1.density_iterations_mean(), s2.density_iterations_mean());
+}
+
+// v = B x + v0 on a perturbed lattice in an open box: ISPH recovers div v = tr B and
+// curl v = (B_zy - B_yz, B_xz - B_zx, B_yx - B_xy) to rounding; standard SPH does not.
+TEST(HydroGradients, LinearVelocityField) {
+  const double B[3][3] = {{0.3, -1.2, 0.7}, {0.9, -0.4, 1.1}, {-0.6, 0.5, 0.8}};
+  const double div_exact = B[0][0] + B[1][1] + B[2][2];
+  const double curl_exact[3] = {B[2][1] - B[1][2], B[0][2] - B[2][0], B[1][0] - B[0][1]};
+  const double scale = std::abs(div_exact) + std::hypot(curl_exact[0], curl_exact[1], curl_exact[2]);
+  double err[2] = {0, 0};
+  for (int s = 0; s < 2; ++s) {
+    Particles p = make_lattice(12, false, 0.3, 11);
+    for (std::size_t i = 0; i < p.n_gas(); ++i) {
+      const double r[3] = {p.x[i], p.y[i], p.z[i]};
+      double* v[3] = {&p.gas.vpx[i], &p.gas.vpy[i], &p.gas.vpz[i]};
+      for (int a = 0; a < 3; ++a) *v[a] = 0.25 + B[a][0] * r[0] + B[a][1] * r[1] + B[a][2] * r[2];
+    }
+    HydroParams hp = base_params(s == 0 ? GradientScheme::Integral : GradientScheme::Standard);
+    HydroStats st;
+    prepare(p, hp, st);
+    EXPECT_EQ(st.isph_fallbacks, 0u);
+    std::size_t n_in = 0;
+    for (std::size_t i = 0; i < p.n_gas(); ++i) {
+      const double m = 2.2 * p.gas.h[i];
+      const bool inner = std::min({p.x[i], p.y[i], p.z[i]}) > m &&
+                         std::max({p.x[i], p.y[i], p.z[i]}) < 1 - m;
+      if (!inner) continue;
+      ++n_in;
+      const double e = std::abs(p.gas.div_v[i] - div_exact) +
+                       std::hypot(p.gas.curl_x[i] - curl_exact[0], p.gas.curl_y[i] - curl_exact[1],
+                                  p.gas.curl_z[i] - curl_exact[2]);
+      err[s] = std::max(err[s], e / scale);
+    }
+    EXPECT_GT(n_in, 100u);
+  }
+  std::printf("linear field, max relative error of (div, curl): ISPH %.3e  standard %.3e\n", err[0],
+              err[1]);
+  EXPECT_LT(err[0], 1e-10);
+  EXPECT_GT(err[1], 1e3 * err[0]);
+  EXPECT_GT(err[1], 1e-3);
+}
+
+// Uniform pressure: the exact acceleration is 0; the residual of eq. (13) is the zeroth-order
+// error (Sect. 2.2). Measured on (a) a smoothly deformed lattice and (b) a lattice with random
+// displacements of 0.3 spacing. rms |a| in units of P/(rho dx) = 12.
+double uniform_pressure_error(GradientScheme s, double smooth, double noise) {
+  Particles p = make_lattice(12, true, noise, 5);
+  const double tp = 2 * std::numbers::pi;
+  for (std::size_t i = 0; i < p.n_gas(); ++i) {
+    const double x = p.x[i], y = p.y[i], z = p.z[i];
+    p.x[i] = p.box.wrap(x + smooth * std::sin(tp * x) / tp, 0);
+    p.y[i] = p.box.wrap(y + smooth * std::sin(tp * y) / tp, 1);
+    p.z[i] = p.box.wrap(z + smooth * std::sin(tp * (z + x)) / tp, 2);
+  }
+  HydroParams hp = base_params(s);
+  HydroStats st;
+  const auto act = all_gas(p);
+  compute_density(p, brute(p), act, hp, st);
+  for (std::size_t i = 0; i < p.n_gas(); ++i) {  // P = 1 everywhere
+    p.gas.entropy_pred[i] = 1.0 / std::pow(p.gas.rho[i], kGamma);
+    p.gas.pressure[i] = 1.0;
+    p.gas.sound_speed[i] = std::sqrt(kGamma / p.gas.rho[i]);
+  }
+  auto nl = sym_lists(p, act);
+  compute_gradients(p, nl, act, hp, st);
+  compute_forces(p, nl, act, hp, st);
+  double s2 = 0;
+  for (std::size_t i = 0; i < p.n_gas(); ++i)
+    s2 += p.ax[i] * p.ax[i] + p.ay[i] * p.ay[i] + p.az[i] * p.az[i];
+  return std::sqrt(s2 / p.n_gas());
+}
+
+TEST(HydroForces, ZerothOrderErrorUniformPressure) {
+  const double smooth_i = uniform_pressure_error(GradientScheme::Integral, 0.1, 0.0);
+  const double smooth_s = uniform_pressure_error(GradientScheme::Standard, 0.1, 0.0);
+  const double noisy_i = uniform_pressure_error(GradientScheme::Integral, 0.0, 0.3);
+  const double noisy_s = uniform_pressure_error(GradientScheme::Standard, 0.0, 0.3);
+  std::printf("uniform P, smooth deformed lattice: rms |a| ISPH %.3e standard %.3e ratio %.3f\n",
+              smooth_i, smooth_s, smooth_i / smooth_s);
+  std::printf("uniform P, random 0.3 dx displacements: rms |a| ISPH %.3e standard %.3e ratio %.3f\n",
+              noisy_i, noisy_s, noisy_i / noisy_s);
+  EXPECT_LT(smooth_i, 0.7 * smooth_s);
+  // Random particle-scale noise violates eq. (10) as much as it violates the standard E0 = 0:
+  // both schemes have errors of the same order there (measured ratio ~1.4).
+  EXPECT_LT(noisy_i, 2.0 * noisy_s);
+  EXPECT_GT(noisy_i, 0.5 * noisy_s);
+}
+
+// Random velocities, entropies and alphas, everything on and all particles active:
+// total momentum is conserved to rounding and the energy budget of one force evaluation closes.
+TEST(HydroForces, MomentumAndEnergyConservation) {
+  for (int s = 0; s < 2; ++s) {
+    Particles p = make_lattice(10, true, 0.35, 21);
+    std::mt19937_64 rng(99);
+    std::uniform_real_distribution<double> U(0, 1);
+    for (std::size_t i = 0; i < p.n_gas(); ++i) {
+      p.gas.vpx[i] = U(rng) - 0.5;
+      p.gas.vpy[i] = U(rng) - 0.5;
+      p.gas.vpz[i] = U(rng) - 0.5;
+      p.gas.entropy_pred[i] = 0.5 + U(rng);
+      p.gas.alpha[i] = 0.1 + 1.4 * U(rng);
+    }
+    const GradientScheme sch = s == 0 ? GradientScheme::Integral : GradientScheme::Standard;
+    HydroParams hp = base_params(sch);
+    HydroStats st;
+    auto nl = prepare(p, hp, st);
+    const auto act = all_gas(p);
+    compute_forces(p, nl, act, hp, st);
+    double P[3] = {0, 0, 0}, Pabs = 0, ekin = 0, ekin_abs = 0, eth = 0, cond = 0, cond_abs = 0;
+    for (std::size_t i = 0; i < p.n_gas(); ++i) {
+      const double m = p.mass[i];
+      P[0] += m * p.ax[i];
+      P[1] += m * p.ay[i];
+      P[2] += m * p.az[i];
+      Pabs += m * std::sqrt(p.ax[i] * p.ax[i] + p.ay[i] * p.ay[i] + p.az[i] * p.az[i]);
+      const double va = p.gas.vpx[i] * p.ax[i] + p.gas.vpy[i] * p.ay[i] + p.gas.vpz[i] * p.az[i];
+      ekin += m * va;
+      ekin_abs += std::abs(m * va);
+      // du/dt = rho^(gamma-1)/(gamma-1) dA/dt (eq. 21) plus the adiabatic part
+      // (P_i / (Omega_i rho_i^2)) sum_j m_j v_ij . A_ij(h_i), the work term paired with eq. (13).
+      const double rho = p.gas.rho[i];
+      eth += m * std::pow(rho, kGamma - 1) / (kGamma - 1) * p.gas.dentropy_dt[i];
+      cond += m * p.gas.du_dt_cond[i];
+      cond_abs += std::abs(m * p.gas.du_dt_cond[i]);
+      double w = 0;
+      const double hinv = 1 / p.gas.h[i];
+      for (uint32_t j : nl.of(i)) {
+        const Vec3 d = p.box.separation(p.pos(j), p.pos(i));
+        const double r = norm(d), rinv = r > 0 ? 1 / r : 0;
+        const auto& c = p.gas.c;
+        const auto A = sch == GradientScheme::Integral
+            ? gradients::Integral::A<kernels::M4>(c[0][i], c[1][i], c[2][i], c[3][i], c[4][i], c[5][i],
+                                                  p.gas.isph_fallback[i], d.x, d.y, d.z, r, rinv, hinv)
+            : gradients::Standard::A<kernels::M4>(0, 0, 0, 0, 0, 0, 0, d.x, d.y, d.z, r, rinv, hinv);
+        w += p.mass[j] * ((p.gas.vpx[i] - p.gas.vpx[j]) * A.x + (p.gas.vpy[i] - p.gas.vpy[j]) * A.y +
+                          (p.gas.vpz[i] - p.gas.vpz[j]) * A.z);
+      }
+      eth += m * p.gas.pressure[i] / (p.gas.omega[i] * rho * rho) * w;
+    }
+    const double perr = std::hypot(P[0], P[1], P[2]) / Pabs;
+    const double eerr = std::abs(ekin + eth) / ekin_abs;
+    std::printf("%s: |sum m a|/sum m|a| = %.2e  |dE/dt|/sum|m v.a| = %.2e  sum m du_AC / sum|.| = %.2e"
+                "  fallbacks %zu\n",
+                s == 0 ? "ISPH" : "standard", perr, eerr, std::abs(cond) / cond_abs,
+                st.isph_fallbacks);
+    EXPECT_LT(perr, 1e-13);
+    EXPECT_LT(eerr, 1e-10);
+    EXPECT_LT(std::abs(cond) / cond_abs, 1e-12);
+  }
+}
+
+// All particles in one plane: tau (eq. 9) is singular, the kernel gradient is used instead.
+TEST(HydroGradients, CoplanarNeighboursFallBack) {
+  Particles p;
+  const int n = 9;
+  p.resize({std::size_t(n * n), 0, 0, 0, 0, 0});
+  p.box.length = {1, 1, 1};
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) {
+      const std::size_t k = std::size_t(a * n + b);
+      p.x[k] = (a + 0.5) / n;
+      p.y[k] = (b + 0.5) / n;
+      p.z[k] = 0.5;
+      p.mass[k] = 1.0 / (n * n * n);
+      p.gas.entropy_pred[k] = 1;
+      p.gas.vpx[k] = 0.3 * p.x[k] - 0.2 * p.y[k];
+      p.gas.vpy[k] = 0.1 * p.x[k] + 0.4 * p.y[k];
+      p.gas.h[k] = 2.0 / n;
+    }
+  HydroParams hp = base_params();
+  HydroStats st;
+  prepare(p, hp, st);
+  EXPECT_EQ(st.isph_fallbacks, p.n_gas());
+  for (std::size_t i = 0; i < p.n_gas(); ++i) {
+    EXPECT_EQ(p.gas.isph_fallback[i], 1);
+    EXPECT_TRUE(std::isfinite(p.gas.div_v[i]) && std::isfinite(p.gas.curl_z[i]));
+  }
+  // The force loop uses the kernel gradient for these particles: finite and momentum-conserving.
+  auto nl = sym_lists(p, all_gas(p));
+  compute_forces(p, nl, all_gas(p), hp, st);
+  double P[2] = {0, 0}, Pabs = 0;
+  for (std::size_t i = 0; i < p.n_gas(); ++i) {
+    EXPECT_TRUE(std::isfinite(p.ax[i]) && std::isfinite(p.ay[i]) && std::isfinite(p.gas.dentropy_dt[i]));
+    EXPECT_EQ(p.az[i], 0.0);
+    P[0] += p.mass[i] * p.ax[i];
+    P[1] += p.mass[i] * p.ay[i];
+    Pabs += p.mass[i] * std::hypot(p.ax[i], p.ay[i]);
+  }
+  EXPECT_LT(std::hypot(P[0], P[1]), 1e-13 * Pabs);
+}
+
+// Two streams meeting at x = 1/2 (and separating at x = 0 across the periodic boundary).
+TEST(HydroViscosity, ApproachingStreamsHeatRecedingDoNot) {
+  for (int s = 0; s < 2; ++s) {
+    Particles p = make_lattice(12, true, 0.0, 1);
+    for (std::size_t i = 0; i < p.n_gas(); ++i) p.gas.vpx[i] = p.x[i] < 0.5 ? 1.0 : -1.0;
+    HydroParams hp = base_params(s == 0 ? GradientScheme::Integral : GradientScheme::Standard);
+    hp.conduction = false;
+    HydroStats st;
+    auto nl = prepare(p, hp, st);
+    compute_forces(p, nl, all_gas(p), hp, st);
+    double dmin = 1e300, dmax = 0;
+    for (std::size_t i = 0; i < p.n_gas(); ++i) {
+      const double d = p.gas.dentropy_dt[i];
+      dmin = std::min(dmin, d);
+      dmax = std::max(dmax, d);
+      const double xi = p.x[i];
+      if (std::min(xi, 1 - xi) < 0.25) EXPECT_EQ(d, 0.0) << "receding/no pairs, x = " << xi;
+      if (std::abs(xi - 0.5) < 0.05) EXPECT_GT(d, 0.0) << "x = " << xi;
+    }
+    EXPECT_GE(dmin, 0.0);
+    EXPECT_GT(dmax, 0.0);
+  }
+}
+
+// CD10: alpha rises when the flow starts converging faster (d theta/dt < 0) and decays to
+// alpha_min in a uniform flow.
+TEST(HydroViscosity, CullenDehnenRiseAndDecay) {
+  Particles p = make_lattice(10, false, 0.0, 1);
+  HydroParams hp = base_params();
+  hp.viscosity = ViscosityScheme::CD10;
+  const auto act = all_gas(p);
+  for (auto& a : p.gas.alpha) a = hp.alpha_min;
+  HydroStats st;
+  auto eval = [&](double eps, double v0) {
+    for (std::size_t i = 0; i < p.n_gas(); ++i) {
+      p.gas.vpx[i] = v0 - eps * (p.x[i] - 0.5);
+      p.gas.vpy[i] = -eps * (p.y[i] - 0.5);
+      p.gas.vpz[i] = -eps * (p.z[i] - 0.5);
+    }
+    auto nl = prepare(p, hp, st);
+    compute_forces(p, nl, act, hp, st);
+  };
+  const std::vector<double> dt(act.size(), 0.01);
+  eval(0.0, 0.0);
+  update_viscosity(p, act, std::vector<double>(act.size(), 0.0), hp);
+  eval(2.0, 0.0);  // theta = -6: converging faster
+  update_viscosity(p, act, dt, hp);
+  std::size_t c = 0;  // interior particle
+  double best = 1e9;
+  for (std::size_t i = 0; i < p.n_gas(); ++i) {
+    const double d = std::hypot(p.x[i] - 0.5, p.y[i] - 0.5, p.z[i] - 0.5);
+    if (d < best) best = d, c = i;
+  }
+  std::printf("CD10: after compression alpha = %.4f (alpha_loc = %.4f)\n", p.gas.alpha[c],
+              p.gas.alpha_loc[c]);
+  EXPECT_GT(p.gas.alpha[c], 3 * hp.alpha_min);
+  EXPECT_LE(p.gas.alpha[c], hp.alpha_max);
+  // Uniform flow: theta = 0, alpha decays with tau = h / (2 l v_sig).
+  double prev = p.gas.alpha[c];
+  eval(0.0, 0.7);
+  for (int step = 0; step < 400; ++step) {
+    update_viscosity(p, act, dt, hp);
+    EXPECT_LE(p.gas.alpha[c], prev + 1e-15);
+    prev = p.gas.alpha[c];
+  }
+  EXPECT_NEAR(p.gas.alpha[c], hp.alpha_min, 1e-12);
+  hp.viscosity = ViscosityScheme::Constant;
+  update_viscosity(p, act, dt, hp);
+  EXPECT_EQ(p.gas.alpha[c], hp.alpha_max);
+}
+
+// Contact discontinuity: equal pressure, u_hot = 2 u_cold (half the mass on the hot side).
+TEST(HydroConduction, HeatFlowsHotToColdAndConserves) {
+  Particles p = make_lattice(12, true, 0.0, 1);
+  for (std::size_t i = 0; i < p.n_gas(); ++i)
+    if (p.x[i] < 0.5) p.mass[i] *= 0.5;
+  HydroParams hp = base_params();
+  HydroStats st;
+  const auto act = all_gas(p);
+  compute_density(p, brute(p), act, hp, st);
+  auto set_p1 = [&] {
+    for (std::size_t i = 0; i < p.n_gas(); ++i) {
+      p.gas.entropy_pred[i] = 1.0 / std::pow(p.gas.rho[i], kGamma);
+      p.gas.pressure[i] = 1.0;
+      p.gas.sound_speed[i] = std::sqrt(kGamma / p.gas.rho[i]);
+    }
+  };
+  set_p1();
+  auto nl = sym_lists(p, act);
+  compute_gradients(p, nl, act, hp, st);
+  compute_forces(p, nl, act, hp, st);
+  for (std::size_t i = 0; i < p.n_gas(); ++i) EXPECT_EQ(p.gas.du_dt_cond[i], 0.0);  // v = 0
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> N(0, 0.05);
+  for (std::size_t i = 0; i < p.n_gas(); ++i) {
+    p.gas.vpx[i] = N(rng);
+    p.gas.vpy[i] = N(rng);
+    p.gas.vpz[i] = N(rng);
+  }
+  compute_gradients(p, nl, act, hp, st);
+  compute_forces(p, nl, act, hp, st);
+  double hot = 0, cold = 0, tot_abs = 0;
+  for (std::size_t i = 0; i < p.n_gas(); ++i) {
+    const double q = p.mass[i] * p.gas.du_dt_cond[i];
+    (p.x[i] < 0.5 ? hot : cold) += q;
+    tot_abs += std::abs(q);
+  }
+  std::printf("conduction: sum m du/dt hot %.3e cold %.3e  |sum|/sum|.| %.2e\n", hot, cold,
+              std::abs(hot + cold) / tot_abs);
+  EXPECT_LT(hot, 0.0);
+  EXPECT_GT(cold, 0.0);
+  EXPECT_LT(std::abs(hot + cold) / tot_abs, 1e-12);
+}
+
+TEST(HydroMisc, TimestepAndThermalEnergy) {
+  Particles p = make_lattice(6, true, 0.0, 1);
+  HydroParams hp = base_params();
+  HydroStats st;
+  compute_density(p, brute(p), all_gas(p), hp, st);
+  p.gas.v_sig[0] = 2.0;
+  EXPECT_DOUBLE_EQ(hydro_timestep(p, 0, hp), hp.courant * p.gas.h[0] / 2.0);
+  p.gas.v_sig[1] = 0.0;
+  EXPECT_DOUBLE_EQ(hydro_timestep(p, 1, hp), hp.courant * p.gas.h[1] / (2 * p.gas.sound_speed[1]));
+  double e = 0;
+  for (std::size_t i = 0; i < p.n_gas(); ++i)
+    e += p.mass[i] * std::pow(p.gas.rho[i], kGamma - 1) / (kGamma - 1);
+  EXPECT_NEAR(thermal_energy(p, kGamma), e, 1e-13 * e);
+}
