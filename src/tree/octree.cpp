@@ -2,9 +2,14 @@
 #include "tree/octree.hpp"
 
 #include <omp.h>
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <limits>
 #include <string>
 #include <utility>
@@ -336,78 +341,260 @@ void Octree::query_symmetric(const Vec3& p, double radius, std::vector<uint32_t>
 
 namespace {
 
-template <bool Sym>
-NeighbourList build_lists(const Octree& tree, const double* radius,
-                          std::span<const uint32_t> targets) {
-  const std::size_t n = tree.size();
-  const bool all = targets.empty();
-  const std::size_t m = all ? n : targets.size();
-  NeighbourList nl;
-  nl.offset.assign(m + 1, 0);
-  if (m == 0) return nl;
-  if (Sym && tree.nodes().empty()) return nl;
-  // Validate every radius before the parallel region (no exceptions inside it).
-  const char* where = Sym ? "build_symmetric_lists" : "build_gather_lists";
-  const double lim = tree.max_radius();
-  std::size_t bad_target = 0, bad_radius = 0;
-#pragma omp parallel for reduction(+ : bad_target, bad_radius) if (m > 16384)
-  for (std::size_t k = 0; k < m; ++k) {
-    const std::size_t i = all ? k : targets[k];
-    if (i >= n) {
-      ++bad_target;
-      continue;
-    }
-    if (!(radius[i] <= lim)) ++bad_radius;  // also NaN
+// Growable output buffer without value-initialisation (candidates are written then compacted).
+struct Buf {
+  uint32_t* p = nullptr;
+  std::size_t n = 0, cap = 0;
+  Buf() = default;
+  Buf(const Buf&) = delete;
+  Buf& operator=(const Buf&) = delete;
+  ~Buf() { std::free(p); }
+  void reserve_extra(std::size_t e) {
+    if (n + e <= cap) return;
+    cap = std::max(2 * cap, n + e);
+    void* q = std::realloc(p, cap * sizeof(uint32_t));
+    if (!q) throw std::bad_alloc();
+    p = static_cast<uint32_t*>(q);
   }
-  if (bad_target) throw Error(std::string(where) + ": target index out of range");
-  if (bad_radius || (Sym && !(tree.nodes()[0].r_max <= lim))) {
-    double r = Sym ? tree.nodes()[0].r_max : 0;
-    for (std::size_t k = 0; k < m; ++k) r = std::max(r, radius[all ? k : targets[k]]);
-    radius_error(where, r, lim);
-  }
+};
 
-  const double *x = tree.x(), *y = tree.y(), *z = tree.z();
-  const bool sorted = tree.identity_order();
-  constexpr std::size_t kChunk = 512;
-  const std::size_t nchunk = (m + kChunk - 1) / kChunk;
-  std::vector<std::vector<uint32_t>> part(nchunk);
-  uint64_t* cnt = nl.offset.data() + 1;
-#pragma omp parallel for schedule(dynamic, 1)
-  for (std::size_t c = 0; c < nchunk; ++c) {
-    std::vector<uint32_t>& out = part[c];
-    const std::size_t k0 = c * kChunk, k1 = std::min(m, k0 + kChunk);
-    out.reserve((k1 - k0) * 64);
-    for (std::size_t k = k0; k < k1; ++k) {
-      const std::size_t i = all ? k : targets[k];
-      const Vec3 p{x[i], y[i], z[i]};
-      const std::size_t s = out.size();
-      auto push = [&](uint32_t j, const Vec3&, double) { out.push_back(j); };
-      if constexpr (Sym) tree.for_each_symmetric(p, radius[i], push);
-      else tree.for_each_in_radius(p, radius[i], push);
-      if (!sorted) std::sort(out.begin() + std::ptrdiff_t(s), out.end());
-      cnt[k] = out.size() - s;
+struct Range {
+  int32_t node;  // a leaf within reach of the group
+};
+
+// For each 4-bit mask, the byte shuffle that packs the selected 32-bit lanes to the front.
+struct CompactLut {
+  alignas(16) uint8_t b[16][16];
+  constexpr CompactLut() : b{} {
+    for (int m = 0; m < 16; ++m) {
+      int o = 0;
+      for (int l = 0; l < 4; ++l)
+        if (m & (1 << l)) {
+          for (int q = 0; q < 4; ++q) b[m][4 * o + q] = uint8_t(4 * l + q);
+          ++o;
+        }
+      for (; o < 4; ++o)
+        for (int q = 0; q < 4; ++q) b[m][4 * o + q] = 0x80;  // zero
     }
   }
-  for (std::size_t k = 0; k < m; ++k) nl.offset[k + 1] += nl.offset[k];
-  nl.index.resize(nl.offset[m]);
-#pragma omp parallel for schedule(dynamic, 4)
-  for (std::size_t c = 0; c < nchunk; ++c)
-    std::copy(part[c].begin(), part[c].end(), nl.index.begin() + std::ptrdiff_t(nl.offset[c * kChunk]));
-  return nl;
-}
+};
+constexpr CompactLut kCompact{};
 
 }  // namespace
 
+// Lists are built per group of kGroup consecutive targets: one tree walk collects the leaves
+// within reach of the group's bounding box (pruned with the group's largest radius, or the
+// node's r_max for symmetric lists), then each target scans those candidates branch-free.
+// Groups whose targets are not spatially coherent (box wider than 4 radii) fall back to one
+// walk per target. Both paths visit the leaves in tree order, so lists are sorted when the tree
+// order is the identity (else they are sorted explicitly).
+struct ListBuilder {
+  static constexpr std::size_t kGroup = 16;
+  static constexpr std::size_t kChunk = 512;
+
+  template <bool Sym>
+  static NeighbourList run(const Octree& t, const double* radius,
+                           std::span<const uint32_t> targets) {
+    const std::size_t n = t.size();
+    const bool all = targets.empty();
+    const std::size_t m = all ? n : targets.size();
+    NeighbourList nl;
+    nl.offset.assign(m + 1, 0);
+    if (m == 0) return nl;
+    // Validate every target and radius before the parallel region (no exceptions inside it).
+    const char* where = Sym ? "build_symmetric_lists" : "build_gather_lists";
+    const double lim = t.max_radius_;
+    std::size_t bad_target = 0, bad_radius = 0;
+#pragma omp parallel for reduction(+ : bad_target, bad_radius) if (m > 16384)
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::size_t i = all ? k : targets[k];
+      if (i >= n) {
+        ++bad_target;
+        continue;
+      }
+      if (!(radius[i] <= lim)) ++bad_radius;  // also NaN
+    }
+    if (bad_target) throw Error(std::string(where) + ": target index out of range");
+    if (bad_radius || (Sym && !(t.nodes_[0].r_max <= lim))) {
+      double r = Sym ? t.nodes_[0].r_max : 0;
+      for (std::size_t k = 0; k < m; ++k) r = std::max(r, radius[all ? k : targets[k]]);
+      radius_error(where, r, lim);
+    }
+
+    const std::size_t nchunk = (m + kChunk - 1) / kChunk;
+    std::vector<Buf> part(nchunk);
+    uint64_t* cnt = nl.offset.data() + 1;
+#pragma omp parallel
+    {
+      std::vector<Range> ranges;
+      ranges.reserve(1024);
+#pragma omp for schedule(dynamic, 1)
+      for (std::size_t c = 0; c < nchunk; ++c) {
+        const std::size_t k0 = c * kChunk, k1 = std::min(m, k0 + kChunk);
+        part[c].reserve_extra((k1 - k0) * 48);
+        for (std::size_t g = k0; g < k1; g += kGroup)
+          group<Sym>(t, radius, targets, g, std::min(k1, g + kGroup), part[c], ranges, cnt);
+      }
+    }
+    for (std::size_t k = 0; k < m; ++k) nl.offset[k + 1] += nl.offset[k];
+    nl.index.resize(nl.offset[m]);
+#pragma omp parallel for schedule(dynamic, 4)
+    for (std::size_t c = 0; c < nchunk; ++c)
+      std::copy(part[c].p, part[c].p + part[c].n,
+                nl.index.begin() + std::ptrdiff_t(nl.offset[c * kChunk]));
+    return nl;
+  }
+
+  template <bool Sym>
+  static void group(const Octree& t, const double* radius, std::span<const uint32_t> targets,
+                    std::size_t g0, std::size_t g1, Buf& out, std::vector<Range>& ranges,
+                    uint64_t* cnt) {
+    const bool all = targets.empty();
+    const double *x = t.x_, *y = t.y_, *z = t.z_;
+    Vec3 glo{x[all ? g0 : targets[g0]], y[all ? g0 : targets[g0]], z[all ? g0 : targets[g0]]};
+    Vec3 ghi = glo;
+    double rg = 0;
+    for (std::size_t k = g0; k < g1; ++k) {
+      const std::size_t i = all ? k : targets[k];
+      glo = {std::min(glo.x, x[i]), std::min(glo.y, y[i]), std::min(glo.z, z[i])};
+      ghi = {std::max(ghi.x, x[i]), std::max(ghi.y, y[i]), std::max(ghi.z, z[i])};
+      rg = std::max(rg, radius[i]);
+    }
+    const double ext = std::max({ghi.x - glo.x, ghi.y - glo.y, ghi.z - glo.z});
+    if (!(ext <= 4 * rg)) {  // incoherent group: one walk per target
+      for (std::size_t k = g0; k < g1; ++k) {
+        const std::size_t i = all ? k : targets[k];
+        const std::size_t s = out.n;
+        auto push = [&](uint32_t j, const Vec3&, double) {
+          out.reserve_extra(1);
+          out.p[out.n++] = j;
+        };
+        if constexpr (Sym) t.for_each_symmetric({x[i], y[i], z[i]}, radius[i], push);
+        else t.for_each_in_radius({x[i], y[i], z[i]}, radius[i], push);
+        if (!t.identity_) std::sort(out.p + s, out.p + out.n);
+        cnt[k] = out.n - s;
+      }
+      return;
+    }
+    // One walk for the group.
+    ranges.clear();
+    {
+      const Node* nodes = t.nodes_.data();
+      int32_t stack[512];
+      int sp = 0;
+      stack[sp++] = 0;
+      while (sp > 0) {
+        const Node& nd = nodes[stack[--sp]];
+        const double R = Sym ? std::max(rg, nd.r_max) : rg;
+        double s2 = 0;
+        for (int d = 0; d < 3; ++d) {
+          const double a = nd.lo[d] - ghi[d], b = glo[d] - nd.hi[d];
+          const double e = std::max(std::min(std::max(a, b), t.gl_[d] + std::min(a, b)), 0.0);
+          s2 += e * e;
+        }
+        if (s2 >= R * R) continue;
+        if (nd.child < 0) {
+          ranges.push_back({int32_t(&nd - nodes)});
+        } else {
+          for (int32_t ch = nd.n_children - 1; ch >= 0; --ch) stack[sp++] = nd.child + ch;
+        }
+      }
+    }
+    const double *px = t.px_, *py = t.py_, *pz = t.pz_, *pr = t.pr_;
+    const double Lx = t.wl_[0], Ly = t.wl_[1], Lz = t.wl_[2];
+    const double hx = t.hl_[0], hy = t.hl_[1], hz = t.hl_[2];
+    const uint32_t* idx = t.identity_ ? nullptr : t.idx_.data();
+    for (std::size_t k = g0; k < g1; ++k) {
+      const std::size_t i = all ? k : targets[k];
+      const double qx = x[i], qy = y[i], qz = z[i], ri = radius[i], r2 = ri * ri;
+      std::size_t ncand = 0;
+      for (const Range& rg_ : ranges) ncand += t.nodes_[rg_.node].count;
+      out.reserve_extra(ncand + 4);
+      uint32_t* o = out.p + out.n;
+      std::size_t c = 0;
+      const Vec3 q{qx, qy, qz};
+      const uint32_t n = uint32_t(t.n_);
+      for (const Range& rg_ : ranges) {
+        const Node& nd = t.nodes_[rg_.node];
+        const double R = Sym ? std::max(ri, nd.r_max) : ri;
+        if (t.node_dist2(nd, q) >= R * R) continue;
+        const uint32_t e = nd.first + nd.count;
+        uint32_t s = nd.first;
+#if defined(__AVX2__)
+        {
+          const __m256d vqx = _mm256_set1_pd(qx), vqy = _mm256_set1_pd(qy),
+                        vqz = _mm256_set1_pd(qz);
+          const __m256d vhx = _mm256_set1_pd(hx), vhy = _mm256_set1_pd(hy),
+                        vhz = _mm256_set1_pd(hz);
+          const __m256d vnx = _mm256_set1_pd(-hx), vny = _mm256_set1_pd(-hy),
+                        vnz = _mm256_set1_pd(-hz);
+          const __m256d vLx = _mm256_set1_pd(Lx), vLy = _mm256_set1_pd(Ly),
+                        vLz = _mm256_set1_pd(Lz);
+          const __m256d vr = _mm256_set1_pd(ri), vr2 = _mm256_set1_pd(r2);
+          const __m128i lanes = _mm_setr_epi32(0, 1, 2, 3);
+          for (; s < e && s + 4 <= n; s += 4) {
+            __m256d dx = _mm256_sub_pd(_mm256_loadu_pd(px + s), vqx);
+            __m256d dy = _mm256_sub_pd(_mm256_loadu_pd(py + s), vqy);
+            __m256d dz = _mm256_sub_pd(_mm256_loadu_pd(pz + s), vqz);
+            dx = _mm256_sub_pd(dx, _mm256_and_pd(_mm256_cmp_pd(dx, vhx, _CMP_GT_OQ), vLx));
+            dx = _mm256_add_pd(dx, _mm256_and_pd(_mm256_cmp_pd(dx, vnx, _CMP_LT_OQ), vLx));
+            dy = _mm256_sub_pd(dy, _mm256_and_pd(_mm256_cmp_pd(dy, vhy, _CMP_GT_OQ), vLy));
+            dy = _mm256_add_pd(dy, _mm256_and_pd(_mm256_cmp_pd(dy, vny, _CMP_LT_OQ), vLy));
+            dz = _mm256_sub_pd(dz, _mm256_and_pd(_mm256_cmp_pd(dz, vhz, _CMP_GT_OQ), vLz));
+            dz = _mm256_add_pd(dz, _mm256_and_pd(_mm256_cmp_pd(dz, vnz, _CMP_LT_OQ), vLz));
+            const __m256d d2 = _mm256_add_pd(
+                _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), _mm256_mul_pd(dz, dz));
+            __m256d lim2 = vr2;
+            if constexpr (Sym) {
+              const __m256d rr = _mm256_max_pd(vr, _mm256_loadu_pd(pr + s));
+              lim2 = _mm256_mul_pd(rr, rr);
+            }
+            int mask = _mm256_movemask_pd(_mm256_cmp_pd(d2, lim2, _CMP_LT_OQ));
+            if (e - s < 4) mask &= (1 << (e - s)) - 1;  // lanes past the leaf
+            const __m128i iv =
+                idx ? _mm_loadu_si128(reinterpret_cast<const __m128i*>(idx + s))
+                    : _mm_add_epi32(_mm_set1_epi32(int(s)), lanes);
+            const __m128i sh = _mm_load_si128(reinterpret_cast<const __m128i*>(kCompact.b[mask]));
+            _mm_storeu_si128(reinterpret_cast<__m128i*>(o + c), _mm_shuffle_epi8(iv, sh));
+            c += std::size_t(__builtin_popcount(unsigned(mask)));
+          }
+        }
+#endif
+        for (; s < e; ++s) {
+          double dx = px[s] - qx, dy = py[s] - qy, dz = pz[s] - qz;
+          dx = dx > hx ? dx - Lx : dx;
+          dx = dx < -hx ? dx + Lx : dx;
+          dy = dy > hy ? dy - Ly : dy;
+          dy = dy < -hy ? dy + Ly : dy;
+          dz = dz > hz ? dz - Lz : dz;
+          dz = dz < -hz ? dz + Lz : dz;
+          const double d2 = (dx * dx + dy * dy) + dz * dz;
+          double lim2 = r2;
+          if constexpr (Sym) {
+            const double rr = std::max(ri, pr[s]);
+            lim2 = rr * rr;
+          }
+          o[c] = idx ? idx[s] : s;
+          c += d2 < lim2 ? 1 : 0;
+        }
+      }
+      if (idx) std::sort(o, o + c);
+      out.n += c;
+      cnt[k] = c;
+    }
+  }
+};
+
 NeighbourList build_gather_lists(const Octree& tree, const double* radius,
                                  std::span<const uint32_t> targets) {
-  return build_lists<false>(tree, radius, targets);
+  return ListBuilder::run<false>(tree, radius, targets);
 }
 
 NeighbourList build_symmetric_lists(const Octree& tree, const double* radius,
                                     std::span<const uint32_t> targets) {
   if (tree.size() > 0 && !tree.has_radii())
     throw Error("build_symmetric_lists: call tree.set_radii(radius) first");
-  return build_lists<true>(tree, radius, targets);
+  return ListBuilder::run<true>(tree, radius, targets);
 }
 
 }  // namespace isph::tree

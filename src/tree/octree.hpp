@@ -24,6 +24,8 @@ namespace isph::tree {
 std::vector<uint32_t> morton_order(const double* x, const double* y, const double* z,
                                    std::size_t n, const Box& box);
 
+struct ListBuilder;  // implementation detail of the neighbour-list builders (octree.cpp)
+
 struct Node {
   Vec3 lo, hi;             // tight bounding box of the node's points
   uint32_t first = 0;      // first point index (points of a node are contiguous)
@@ -70,6 +72,7 @@ class Octree {
   const double* z() const { return z_; }
 
  private:
+  friend struct ListBuilder;
   const double *x_ = nullptr, *y_ = nullptr, *z_ = nullptr, *r_ = nullptr;
   std::size_t n_ = 0;
   Box box_;
