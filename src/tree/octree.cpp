@@ -358,8 +358,33 @@ struct Buf {
   }
 };
 
+// Leaves within reach of a group, with their boxes in SoA form (padded to a multiple of 4 with
+// empty boxes) for a vectorised per-target test.
 struct Range {
-  int32_t node;  // a leaf within reach of the group
+  std::vector<int32_t> leaf, sel;  // candidate leaves; those selected for one target
+  std::vector<double> b[7];  // lo x,y,z, hi x,y,z, r_max
+  void clear() {
+    leaf.clear();
+    for (auto& v : b) v.clear();
+  }
+  void push(const Node& nd, int32_t id) {
+    leaf.push_back(id);
+    for (int k = 0; k < 3; ++k) {
+      b[k].push_back(nd.lo[k]);
+      b[3 + k].push_back(nd.hi[k]);
+    }
+    b[6].push_back(nd.r_max);
+  }
+  void pad() {
+    const double inf = std::numeric_limits<double>::infinity();
+    while (b[0].size() % 4) {
+      for (int k = 0; k < 3; ++k) {
+        b[k].push_back(inf);
+        b[3 + k].push_back(-inf);
+      }
+      b[6].push_back(0);
+    }
+  }
 };
 
 // For each 4-bit mask, the byte shuffle that packs the selected 32-bit lanes to the front.
@@ -426,8 +451,7 @@ struct ListBuilder {
     uint64_t* cnt = nl.offset.data() + 1;
 #pragma omp parallel
     {
-      std::vector<Range> ranges;
-      ranges.reserve(1024);
+      Range ranges;
 #pragma omp for schedule(dynamic, 1)
       for (std::size_t c = 0; c < nchunk; ++c) {
         const std::size_t k0 = c * kChunk, k1 = std::min(m, k0 + kChunk);
@@ -447,7 +471,7 @@ struct ListBuilder {
 
   template <bool Sym>
   static void group(const Octree& t, const double* radius, std::span<const uint32_t> targets,
-                    std::size_t g0, std::size_t g1, Buf& out, std::vector<Range>& ranges,
+                    std::size_t g0, std::size_t g1, Buf& out, Range& ranges,
                     uint64_t* cnt) {
     const bool all = targets.empty();
     const double *x = t.x_, *y = t.y_, *z = t.z_;
@@ -494,12 +518,14 @@ struct ListBuilder {
         }
         if (s2 >= R * R) continue;
         if (nd.child < 0) {
-          ranges.push_back({int32_t(&nd - nodes)});
+          ranges.push(nd, int32_t(&nd - nodes));
         } else {
           for (int32_t ch = nd.n_children - 1; ch >= 0; --ch) stack[sp++] = nd.child + ch;
         }
       }
     }
+    ranges.pad();
+    std::vector<int32_t>& sel = ranges.sel;
     const double *px = t.px_, *py = t.py_, *pz = t.pz_, *pr = t.pr_;
     const double Lx = t.wl_[0], Ly = t.wl_[1], Lz = t.wl_[2];
     const double hx = t.hl_[0], hy = t.hl_[1], hz = t.hl_[2];
@@ -508,16 +534,49 @@ struct ListBuilder {
       const std::size_t i = all ? k : targets[k];
       const double qx = x[i], qy = y[i], qz = z[i], ri = radius[i], r2 = ri * ri;
       std::size_t ncand = 0;
-      for (const Range& rg_ : ranges) ncand += t.nodes_[rg_.node].count;
+      for (int32_t l : ranges.leaf) ncand += t.nodes_[l].count;
       out.reserve_extra(ncand + 4);
       uint32_t* o = out.p + out.n;
       std::size_t c = 0;
       const Vec3 q{qx, qy, qz};
       const uint32_t n = uint32_t(t.n_);
-      for (const Range& rg_ : ranges) {
-        const Node& nd = t.nodes_[rg_.node];
-        const double R = Sym ? std::max(ri, nd.r_max) : ri;
-        if (t.node_dist2(nd, q) >= R * R) continue;
+      // Leaves within reach of this target, 4 boxes at a time.
+      sel.clear();
+      {
+        const std::size_t nl4 = ranges.b[0].size();
+        std::size_t l = 0;
+#if defined(__AVX2__)
+        const __m256d zero = _mm256_setzero_pd(), vri = _mm256_set1_pd(ri);
+        const __m256d vq[3] = {_mm256_set1_pd(qx), _mm256_set1_pd(qy), _mm256_set1_pd(qz)};
+        const __m256d vg[3] = {_mm256_set1_pd(t.gl_[0]), _mm256_set1_pd(t.gl_[1]),
+                               _mm256_set1_pd(t.gl_[2])};
+        for (; l < nl4; l += 4) {
+          __m256d s2 = zero;
+          for (int d = 0; d < 3; ++d) {
+            const __m256d a = _mm256_sub_pd(_mm256_loadu_pd(ranges.b[d].data() + l), vq[d]);
+            const __m256d bb = _mm256_sub_pd(vq[d], _mm256_loadu_pd(ranges.b[3 + d].data() + l));
+            __m256d e = _mm256_min_pd(_mm256_max_pd(a, bb), _mm256_add_pd(vg[d], _mm256_min_pd(a, bb)));
+            e = _mm256_max_pd(e, zero);
+            s2 = _mm256_add_pd(s2, _mm256_mul_pd(e, e));
+          }
+          __m256d R = vri;
+          if constexpr (Sym) R = _mm256_max_pd(vri, _mm256_loadu_pd(ranges.b[6].data() + l));
+          int mask = _mm256_movemask_pd(_mm256_cmp_pd(s2, _mm256_mul_pd(R, R), _CMP_LT_OQ));
+          while (mask) {
+            const int bit = __builtin_ctz(unsigned(mask));
+            mask &= mask - 1;
+            if (l + std::size_t(bit) < ranges.leaf.size()) sel.push_back(ranges.leaf[l + bit]);
+          }
+        }
+#endif
+        for (; l < ranges.leaf.size(); ++l) {
+          const Node& nd = t.nodes_[ranges.leaf[l]];
+          const double R = Sym ? std::max(ri, nd.r_max) : ri;
+          if (t.node_dist2(nd, q) < R * R) sel.push_back(ranges.leaf[l]);
+        }
+      }
+      for (int32_t leaf : sel) {
+        const Node& nd = t.nodes_[leaf];
         const uint32_t e = nd.first + nd.count;
         uint32_t s = nd.first;
 #if defined(__AVX2__)
