@@ -32,3 +32,4 @@ add_test(NAME yt_load_snapshot
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/yt_load.py ${PROJECT_BINARY_DIR}/yt_test_snapshot.hdf5)
 set_tests_properties(yt_load_snapshot PROPERTIES FIXTURES_REQUIRED yt_snapshot TIMEOUT 600)
 isph_test(test_hydro LIBS isph_hydro)
+isph_test(test_spectrum LIBS isph_analysis)
