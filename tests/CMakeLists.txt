@@ -33,3 +33,4 @@ add_test(NAME yt_load_snapshot
 set_tests_properties(yt_load_snapshot PROPERTIES FIXTURES_REQUIRED yt_snapshot TIMEOUT 600)
 isph_test(test_hydro LIBS isph_hydro)
 isph_test(test_spectrum LIBS isph_analysis)
+isph_test(test_structure_functions LIBS isph_analysis)

@@ -75,10 +75,11 @@ Spectrum power_spectrum(const Grid& u, const SpectrumParams& sp) {
   const int nshell_all = int(std::ceil(std::sqrt(3.0) * n / 2)) + 2;
   const double norm2 = 1.0 / (double(ncell) * double(ncell));  // |u^d|^2 = |FFT|^2 / N^6
   std::vector<double> sum_all(nshell_all, 0), sum_c(nshell_all, 0), sum_s(nshell_all, 0);
-  std::vector<double> cnt(nshell_all, 0);
+  std::vector<double> cnt(nshell_all, 0), ksum(nshell_all, 0);
 #pragma omp parallel num_threads(nt)
   {
-    std::vector<double> la(nshell_all, 0), lc(nshell_all, 0), ls(nshell_all, 0), ln(nshell_all, 0);
+    std::vector<double> la(nshell_all, 0), lc(nshell_all, 0), ls(nshell_all, 0), ln(nshell_all, 0),
+        lk(nshell_all, 0);
 #pragma omp for schedule(static)
     for (int i = 0; i < n; ++i) {
       const double kx = i <= n / 2 ? i : i - n;
@@ -100,6 +101,7 @@ Spectrum power_spectrum(const Grid& u, const SpectrumParams& sp) {
           lc[b] += wgt * std::norm(div) / k2 * norm2;
           ls[b] += wgt * (std::norm(cx) + std::norm(cy) + std::norm(cz)) / k2 * norm2;
           ln[b] += wgt;
+          lk[b] += wgt * kk;
         }
       }
     }
@@ -109,6 +111,7 @@ Spectrum power_spectrum(const Grid& u, const SpectrumParams& sp) {
       sum_c[b] += lc[b];
       sum_s[b] += ls[b];
       cnt[b] += ln[b];
+      ksum[b] += lk[b];
     }
   }
 
@@ -127,6 +130,7 @@ Spectrum power_spectrum(const Grid& u, const SpectrumParams& sp) {
     const double Es = nm > 0 ? two_pi * k * k * (sum_s[kr] / nm) * fac : 0;
     s.k_r.push_back(kr);
     s.k.push_back(k);
+    s.k_mean.push_back(nm > 0 ? two_pi * ksum[kr] / (nm * L) : k);
     s.P.push_back(P);
     s.E.push_back(E);
     s.E_c.push_back(Ec);

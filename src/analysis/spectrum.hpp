@@ -37,6 +37,7 @@ struct SpectrumParams {
 struct Spectrum {
   std::vector<int> k_r;
   std::vector<double> k;        // 2 pi k_r / L_sp
+  std::vector<double> k_mean;   // mean |k| of the shell's modes (shell 1: 18 modes at 1 and sqrt 2)
   std::vector<double> E, E_s, E_c, Psi;
   std::vector<double> P;        // P^d: shell mean of |u^d|^2 (all components)
   std::vector<uint64_t> n_modes;
