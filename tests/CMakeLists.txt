@@ -34,3 +34,9 @@ set_tests_properties(yt_load_snapshot PROPERTIES FIXTURES_REQUIRED yt_snapshot T
 isph_test(test_hydro LIBS isph_hydro)
 isph_test(test_spectrum LIBS isph_analysis)
 isph_test(test_structure_functions LIBS isph_analysis)
+add_test(NAME yt_write_grid_snapshot COMMAND test_spectrum --gtest_filter=YtGridFixture.*)
+set_tests_properties(yt_write_grid_snapshot PROPERTIES FIXTURES_SETUP yt_grid_snapshot)
+add_test(NAME yt_grid_compare
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/yt_grid_compare.py
+          ${PROJECT_BINARY_DIR}/yt_grid_snapshot.hdf5 ${PROJECT_BINARY_DIR}/yt_grid_ 32)
+set_tests_properties(yt_grid_compare PROPERTIES FIXTURES_REQUIRED yt_grid_snapshot TIMEOUT 600)

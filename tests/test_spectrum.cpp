@@ -4,11 +4,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <utility>
 #include <numbers>
 
 #include "analysis/grid.hpp"
 #include "analysis/random_fields.hpp"
 #include "analysis/spectrum.hpp"
+#include "io/snapshot.hpp"
 
 using namespace isph;
 using namespace isph::analysis;
@@ -254,4 +257,73 @@ TEST(Grid, SmallSmoothingLengthsStillContribute) {
   GridParams gp = unit_grid(16);
   gp.h_floor_cells = 0;  // plain SPH at points: most cells see no particle
   EXPECT_GT(grid_scalar(p, f, gp).n_empty, 0u);
+}
+
+// Writes a perturbed periodic lattice snapshot (non-uniform density) and the ISPH gridded density
+// (normalised and standard forms) for tests/yt_grid_compare.py, which compares them with yt's SPH
+// deposit ds.arbitrary_grid(...)[('gas', 'density')].
+// yt (GADGET convention) reads SmoothingLength as the kernel SUPPORT radius and uses the cubic
+// spline 8/(pi H^3) f(r/H), which is M4 with h = H/2; ISPH's h has support zeta*h = 2h, so the
+// snapshot written for yt stores SmoothingLength = 2h.
+TEST(YtGridFixture, WriteSnapshotAndGrid) {
+  const int n = 24, ng = 32;
+  const double L = 1000;
+  Particles p;
+  const std::size_t N = std::size_t(n) * n * n;
+  p.resize({N, 0, 0, 0, 0, 0});
+  p.box.length = {L, L, L};
+  p.box.periodic = {true, true, true};
+  p.time = 1.0;
+  const double eta = std::cbrt(3.0 * 32 / (4 * kPi)) / 2.0, m = 0.01;
+  const double ax = 0.05, ay = 0.03;  // Zel'dovich-like displacements, 2 pi a < 1
+  std::size_t q = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k, ++q) {
+        const double qx = (i + 0.5) / n, qy = (j + 0.5) / n, qz = (k + 0.5) / n;
+        p.x[q] = L * (qx + ax * std::sin(2 * kPi * qx));
+        p.y[q] = L * (qy + ay * std::sin(2 * kPi * qy));
+        p.z[q] = L * qz;
+        const double jac = (1 + 2 * kPi * ax * std::cos(2 * kPi * qx)) *
+                           (1 + 2 * kPi * ay * std::cos(2 * kPi * qy));
+        p.mass[q] = m;
+        p.gas.rho[q] = m * N / (L * L * L) / jac;  // continuity: rho = rho0 / det(dx/dq)
+        p.gas.h[q] = eta * std::cbrt(m / p.gas.rho[q]);
+        p.gas.entropy[q] = 100.0 * std::pow(p.gas.rho[q], -2.0 / 3.0);
+        p.id[q] = q + 1;
+        p.softening[q] = 1;
+      }
+  p.gas.entropy_pred = p.gas.entropy;
+
+  GridParams gp;
+  gp.centre = {L / 2, L / 2, L / 2};
+  gp.side = L;
+  gp.n = ng;
+  gp.h_floor_cells = 0;  // yt applies no floor while the support 2h exceeds a cell (true here)
+  double hmin = 1e300;
+  for (double h : p.gas.h) hmin = std::min(hmin, h);
+  ASSERT_GT(2 * hmin, L / ng);
+  const Grid dn = grid_density(p, gp);
+  gp.interp = GridInterp::Standard;
+  const Grid ds = grid_density(p, gp);
+  ASSERT_EQ(dn.n_empty, 0u);
+  const std::string base = std::string(ISPH_BINARY_DIR) + "/yt_grid_";
+  for (auto [g, name] : {std::pair{&dn, "normalised"}, std::pair{&ds, "standard"}}) {
+    std::FILE* fp = std::fopen((base + name + ".f64").c_str(), "wb");
+    ASSERT_NE(fp, nullptr);
+    ASSERT_EQ(std::fwrite(g->data.data(), sizeof(double), g->cells(), fp), g->cells());
+    std::fclose(fp);
+  }
+
+  Particles out = p;
+  for (double& h : out.gas.h) h *= kernels::M4::zeta;  // yt: SmoothingLength = support radius
+  SnapshotMeta meta;
+  meta.time = 1.0;
+  meta.omega0 = 0.3;
+  meta.omega_lambda = 0.7;
+  meta.hubble_param = 0.7;
+  meta.units = UnitSystem::gadget(0.7);
+  meta.comoving = true;
+  meta.used_parameters = "[units]\nsystem = \"gadget\"\n";
+  write_snapshot(base + "snapshot.hdf5", out, meta);
 }
