@@ -176,7 +176,7 @@ void tophat_fast(const Selection& s, const FilterParams& p, int nf, double H0, d
       if (sh[i]) continue;
       const Vec3 pi{s.x[i], s.y[i], s.z[i]};
       ThState st;
-      int it = 0, it_q = std::min(last, 31);
+      int it = 0, it_q = std::min(last, 7);  // first block: 8 iterations, then doubling
       bool finished = false;
       while (!finished) {
         const double Rq = std::sqrt(th_R2(th_H(H0, dH, it_q), nf)) * (1.0 + 1e-9);
