@@ -40,14 +40,17 @@ StructureFunctions structure_functions(const Particles& p, const tree::Octree& t
   for (int b = 0; b <= nb; ++b) edge[b] = std::exp(lmin + b * dl);
   edge[nb] = sp.r_max;
 
-  // Weighted velocities and pair volumes.
-  std::vector<double> ux(ng), uy(ng), uz(ng), vol(ng, 1.0);
+  // Positions, weighted velocities and pair volumes interleaved: one cache line per partner
+  // (the random partners are random memory accesses).
+  struct alignas(64) PV {
+    double x, y, z, ux, uy, uz, vol, pad;
+  };
+  std::vector<PV> pv(ng);
+#pragma omp parallel for num_threads(nt) schedule(static)
   for (std::size_t j = 0; j < ng; ++j) {
     const double w = sp.weight == VelocityWeight::SqrtRho ? std::sqrt(p.gas.rho[j]) : 1.0;
-    ux[j] = w * p.vx[j];
-    uy[j] = w * p.vy[j];
-    uz[j] = w * p.vz[j];
-    if (sp.volume_weighted) vol[j] = p.mass[j] / p.gas.rho[j];
+    pv[j] = {p.x[j], p.y[j], p.z[j], w * p.vx[j], w * p.vy[j], w * p.vz[j],
+             sp.volume_weighted ? p.mass[j] / p.gas.rho[j] : 1.0, 0.0};
   }
 
   // Seeded subsample without replacement (partial Fisher-Yates).
@@ -75,11 +78,13 @@ StructureFunctions structure_functions(const Particles& p, const tree::Octree& t
       if (r < edge[b]) --b;
       else if (b + 1 < nb && r >= edge[b + 1]) ++b;
       if (b < 0) return;
-      const Vec3 du{ux[i] - ux[s], uy[i] - uy[s], uz[i] - uz[s]};
+      const PV& a = pv[i];
+      const PV& o = pv[s];
+      const Vec3 du{a.ux - o.ux, a.uy - o.uy, a.uz - o.uz};
       const double du2 = dot(du, du);
       const double par = dot(du, d) / r;
       const double par2 = par * par;
-      const double pw = w * vol[s] * vol[i];
+      const double pw = w * o.vol * a.vol;
       H.w[b] += pw;
       H.wr[b] += pw * r;
       H.wr2[b] += pw * d2;
@@ -120,7 +125,7 @@ StructureFunctions structure_functions(const Particles& p, const tree::Octree& t
         const double rn2 = r_near * r_near;
         for (std::size_t m = 0; m < sp.max_partners; ++m) {
           const uint32_t i = uint32_t(pick(rng));
-          const Vec3 d = p.box.separation(p.pos(i), xs);
+          const Vec3 d = p.box.separation(Vec3{pv[i].x, pv[i].y, pv[i].z}, xs);
           const double d2 = dot(d, d);
           if (d2 >= rn2) add(s, i, d, d2, w);
         }
