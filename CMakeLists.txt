@@ -77,7 +77,7 @@ isph_module(core      DIRS core kernels      DEPS isph_flags tomlplusplus::tomlp
 isph_module(tree      DIRS tree              DEPS isph_core)
 isph_module(hydro     DIRS hydro             DEPS isph_tree)
 isph_module(io        DIRS io                DEPS isph_core isph_hdf5)
-isph_module(ics       DIRS ics               DEPS isph_tree GSL::gsl)
+isph_module(ics       DIRS ics               DEPS isph_hydro GSL::gsl)
 isph_module(integrate DIRS integrate external DEPS isph_hydro isph_io isph_ics)
 isph_module(analysis  DIRS analysis          DEPS isph_hydro isph_io isph_fftw GSL::gsl)
 

@@ -5,6 +5,7 @@ file(GLOB ISPH_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/suppor
 add_library(isph_test_support STATIC ${ISPH_TEST_SUPPORT} ${CMAKE_CURRENT_SOURCE_DIR}/support_anchor.cpp)
 target_link_libraries(isph_test_support PUBLIC isph_core GTest::gtest)
 target_include_directories(isph_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(isph_test_support PRIVATE ISPH_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
 function(isph_test name)
   cmake_parse_arguments(T "" "" "LIBS" ${ARGN})
@@ -31,13 +32,15 @@ set_tests_properties(yt_write_snapshot PROPERTIES FIXTURES_SETUP yt_snapshot)
 add_test(NAME yt_load_snapshot
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/yt_load.py ${PROJECT_BINARY_DIR}/yt_test_snapshot.hdf5)
 set_tests_properties(yt_load_snapshot PROPERTIES FIXTURES_REQUIRED yt_snapshot TIMEOUT 600)
+isph_test(test_engine LIBS isph_integrate)
 isph_test(test_hydro LIBS isph_hydro)
 isph_test(test_spectrum LIBS isph_analysis)
+isph_test(test_filters LIBS isph_analysis)
 isph_test(test_structure_functions LIBS isph_analysis)
+# yt's SPH deposit (arbitrary_grid) vs analysis::grid_density on a snapshot from test_spectrum.
 add_test(NAME yt_write_grid_snapshot COMMAND test_spectrum --gtest_filter=YtGridFixture.*)
 set_tests_properties(yt_write_grid_snapshot PROPERTIES FIXTURES_SETUP yt_grid_snapshot)
 add_test(NAME yt_grid_compare
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/yt_grid_compare.py
           ${PROJECT_BINARY_DIR}/yt_grid_snapshot.hdf5 ${PROJECT_BINARY_DIR}/yt_grid_ 32)
 set_tests_properties(yt_grid_compare PROPERTIES FIXTURES_REQUIRED yt_grid_snapshot TIMEOUT 600)
-isph_test(test_filters LIBS isph_analysis)

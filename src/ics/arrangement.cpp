@@ -7,6 +7,9 @@
 #include <stdexcept>
 
 #include "kernels/sph_kernels.hpp"
+#include "core/particles.hpp"
+#include "hydro/hydro.hpp"
+#include "tree/octree.hpp"
 
 namespace isph::ics {
 
@@ -27,96 +30,6 @@ struct SplitMix {
     return z ^ (z >> 31);
   }
   double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-};
-
-// Cell-linked list over points in a Box: periodic dims use [0, L) and the minimum image, open
-// dims the points' bounding box.
-class CellGrid {
- public:
-  CellGrid(const Points& p, const Box& box, double cell_size) : p_(p), box_(box) {
-    const std::size_t n = p.size();
-    const double* c[3] = {p.x.data(), p.y.data(), p.z.data()};
-    std::size_t total = 1;
-    for (int k = 0; k < 3; ++k) {
-      double lo = 0, ext = box.length[k];
-      if (!box.periodic[k]) {
-        lo = n ? *std::min_element(c[k], c[k] + n) : 0.0;
-        const double hi = n ? *std::max_element(c[k], c[k] + n) : 1.0;
-        ext = std::max(hi - lo, 1e-300) * (1 + 1e-12);
-      }
-      int nc = static_cast<int>(std::floor(ext / cell_size));
-      nc = std::clamp(nc, 1, 512);
-      lo_[k] = lo;
-      nc_[k] = nc;
-      w_[k] = ext / nc;
-      total *= static_cast<std::size_t>(nc);
-    }
-    start_.assign(total + 1, 0);
-    std::vector<uint32_t> cell_of(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      cell_of[i] = static_cast<uint32_t>(cell_index(p.x[i], p.y[i], p.z[i]));
-      ++start_[cell_of[i] + 1];
-    }
-    for (std::size_t c2 = 0; c2 < total; ++c2) start_[c2 + 1] += start_[c2];
-    idx_.resize(n);
-    std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) idx_[fill[cell_of[i]]++] = static_cast<uint32_t>(i);
-  }
-
-  // Calls f(j, dx, dy, dz, r2) for every point j with |x_j - q| < R (minimum image), where
-  // (dx, dy, dz) = q - x_j.
-  template <class F>
-  void for_each_within(double qx, double qy, double qz, double R, F&& f) const {
-    const double q[3] = {qx, qy, qz};
-    int c0[3], m[3];
-    bool all[3];
-    for (int k = 0; k < 3; ++k) {
-      c0[k] = coord(q[k], k);
-      m[k] = static_cast<int>(std::ceil(R / w_[k]));
-      all[k] = box_.periodic[k] && (2 * m[k] + 1 >= nc_[k]);
-    }
-    auto range = [&](int k, int& a, int& b) {
-      if (all[k]) { a = 0; b = nc_[k] - 1; }
-      else if (box_.periodic[k]) { a = c0[k] - m[k]; b = c0[k] + m[k]; }
-      else { a = std::max(0, c0[k] - m[k]); b = std::min(nc_[k] - 1, c0[k] + m[k]); }
-    };
-    int ax, bx, ay, by, az, bz;
-    range(0, ax, bx);
-    range(1, ay, by);
-    range(2, az, bz);
-    const double R2 = R * R;
-    for (int cz = az; cz <= bz; ++cz)
-      for (int cy = ay; cy <= by; ++cy)
-        for (int cx = ax; cx <= bx; ++cx) {
-          const std::size_t cell = (static_cast<std::size_t>(wrapc(cz, 2)) * nc_[1] + wrapc(cy, 1)) * nc_[0] + wrapc(cx, 0);
-          for (uint32_t s = start_[cell]; s < start_[cell + 1]; ++s) {
-            const uint32_t j = idx_[s];
-            double dx = qx - p_.x[j], dy = qy - p_.y[j], dz = qz - p_.z[j];
-            if (box_.periodic[0]) dx = Box::nearest(dx, box_.length[0]);
-            if (box_.periodic[1]) dy = Box::nearest(dy, box_.length[1]);
-            if (box_.periodic[2]) dz = Box::nearest(dz, box_.length[2]);
-            const double r2 = dx * dx + dy * dy + dz * dz;
-            if (r2 < R2) f(j, dx, dy, dz, r2);
-          }
-        }
-  }
-
- private:
-  int coord(double v, int k) const {
-    int c = static_cast<int>(std::floor((v - lo_[k]) / w_[k]));
-    if (box_.periodic[k]) return ((c % nc_[k]) + nc_[k]) % nc_[k];
-    return std::clamp(c, 0, nc_[k] - 1);
-  }
-  int wrapc(int c, int k) const { return ((c % nc_[k]) + nc_[k]) % nc_[k]; }
-  std::size_t cell_index(double x, double y, double z) const {
-    return (static_cast<std::size_t>(coord(z, 2)) * nc_[1] + coord(y, 1)) * nc_[0] + coord(x, 0);
-  }
-
-  const Points& p_;
-  Box box_;
-  double lo_[3], w_[3];
-  int nc_[3];
-  std::vector<uint32_t> start_, idx_;
 };
 
 Box periodic_box(const Vec3& L) {
@@ -199,20 +112,21 @@ void relax_glass(Points& p, const Vec3& L, const GlassParams& par) {
   const double decay = par.iterations > 1
       ? std::pow(par.final_step / par.max_step, 1.0 / (par.iterations - 1)) : 1.0;
   double limit = par.max_step * d;
+  tree::Octree tree;
   for (int it = 0; it < par.iterations; ++it) {
-    CellGrid grid(p, box, 2 * h);
+    tree.build(p.x.data(), p.y.data(), p.z.data(), n, box);
 #pragma omp parallel for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       double gx = 0, gy = 0, gz = 0;
-      grid.for_each_within(p.x[i], p.y[i], p.z[i], 2 * h,
-                           [&](uint32_t j, double rx, double ry, double rz, double r2) {
-                             if (j == i || r2 == 0) return;
-                             const double r = std::sqrt(r2);
-                             const double w = mass * kernels::dW_dr<M4>(r, h) / r;
-                             gx += w * rx;
-                             gy += w * ry;
-                             gz += w * rz;
-                           });
+      // Move down the gradient of the kernel-smoothed density (d = x_j - x_i).
+      tree.for_each_in_radius(p.pos(i), 2 * h, [&](uint32_t j, const Vec3& d, double r2) {
+        if (j == i || r2 == 0) return;
+        const double r = std::sqrt(r2);
+        const double w = mass * kernels::dW_dr<M4>(r, h) / r;
+        gx -= w * d.x;
+        gy -= w * d.y;
+        gz -= w * d.z;
+      });
       double sx = -h * h * gx / rho_mean, sy = -h * h * gy / rho_mean, sz = -h * h * gz / rho_mean;
       const double s = std::sqrt(sx * sx + sy * sy + sz * sz);
       if (s > limit) {
@@ -261,54 +175,33 @@ Points make_block(Arrangement a, const Counts& n, const Vec3& spacing, const Gla
 
 std::vector<double> sph_density(const Points& p, const std::vector<double>& mass, const Box& box,
                                 int n_nn, std::vector<double>* h_out) {
+  // The simulation's own density solver (eqs. 1-2), so that glass quality is measured exactly as
+  // the hydro will see it.
   const std::size_t n = p.size();
-  std::vector<double> rho(n, 0.0), hs(n, 0.0);
-  if (n == 0) return rho;
-  // Mean density over the box (periodic dims) or the bounding box (open dims): the h guess.
-  double vol = 1;
-  const double* c[3] = {p.x.data(), p.y.data(), p.z.data()};
-  for (int k = 0; k < 3; ++k) {
-    if (box.periodic[k]) vol *= box.length[k];
-    else vol *= std::max(*std::max_element(c[k], c[k] + n) - *std::min_element(c[k], c[k] + n), 1e-300);
-  }
-  const double eta = eta_of(n_nn);
-  const double h_mean = eta * std::cbrt(vol / n);
-  CellGrid grid(p, box, 2 * h_mean);
-  const double target = n_nn / ((4.0 * std::numbers::pi / 3.0) * 8.0);  // (h^3 rho / m) target
-#pragma omp parallel for schedule(dynamic, 256)
+  if (n == 0) return {};
+  Particles parts;
+  std::array<std::size_t, kNumTypes> counts{};
+  counts[0] = n;
+  parts.resize(counts);
+  parts.box = box;
   for (std::size_t i = 0; i < n; ++i) {
-    std::vector<double> r;
-    std::vector<double> mj;
-    double R = 3 * h_mean;
-    // f(h) = h^3 sum_j m_j W(r_ij, h) / m_i - target, increasing in h.
-    auto f = [&](double h) {
-      double s = 0;
-      for (std::size_t k = 0; k < r.size(); ++k) s += mj[k] * kernels::W<M4>(r[k], h);
-      return h * h * h * s / mass[i] - target;
-    };
-    for (int attempt = 0; attempt < 40; ++attempt) {
-      r.clear();
-      mj.clear();
-      grid.for_each_within(p.x[i], p.y[i], p.z[i], R, [&](uint32_t j, double, double, double, double r2) {
-        r.push_back(std::sqrt(r2));
-        mj.push_back(mass[j]);
-      });
-      if (f(0.5 * R) >= 0) break;
-      R *= 1.5;
-    }
-    double lo = 0, hi = 0.5 * R;
-    for (int it = 0; it < 60; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      (f(mid) < 0 ? lo : hi) = mid;
-    }
-    const double h = hi;
-    double s = 0;
-    for (std::size_t k = 0; k < r.size(); ++k) s += mj[k] * kernels::W<M4>(r[k], h);
-    rho[i] = s;
-    hs[i] = h;
+    parts.x[i] = p.x[i];
+    parts.y[i] = p.y[i];
+    parts.z[i] = p.z[i];
+    parts.mass[i] = mass[i];
+    parts.gas.entropy_pred[i] = 1.0;
   }
-  if (h_out) *h_out = std::move(hs);
-  return rho;
+  tree::Octree tree;
+  tree.build(parts.x.data(), parts.y.data(), parts.z.data(), n, box);
+  hydro::HydroParams hp;
+  hp.kernel = kernels::KernelKind::M4;
+  hp.neighbours = n_nn;
+  hydro::HydroStats stats;
+  std::vector<uint32_t> all(n);
+  for (std::size_t i = 0; i < n; ++i) all[i] = static_cast<uint32_t>(i);
+  hydro::compute_density(parts, tree, all, hp, stats);
+  if (h_out) *h_out = parts.gas.h;
+  return parts.gas.rho;
 }
 
 DensityStats density_stats(const Points& p, double mass, const Box& box, double rho_ref, int n_nn) {

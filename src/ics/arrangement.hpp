@@ -24,6 +24,7 @@ namespace isph::ics {
 struct Points {
   std::vector<double> x, y, z;
   std::size_t size() const { return x.size(); }
+  Vec3 pos(std::size_t i) const { return {x[i], y[i], z[i]}; }
   void push(double a, double b, double c) {
     x.push_back(a);
     y.push_back(b);

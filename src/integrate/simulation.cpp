@@ -1,0 +1,621 @@
+#include "integrate/simulation.hpp"
+
+#include <omp.h>
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include "core/error.hpp"
+#include "ics/problems.hpp"
+#include "io/snapshot.hpp"
+#include "kernels/sph_kernels.hpp"
+
+namespace isph::integrate {
+
+namespace fs = std::filesystem;
+
+IntegratorParams IntegratorParams::from_config(const Config& cfg) {
+  IntegratorParams p;
+  p.acceleration_eta = cfg.get_float("integrator.acceleration_eta");
+  p.limiter = cfg.get_bool("integrator.limiter");
+  const int64_t ratio = cfg.get_int("integrator.limiter_ratio");
+  if ((ratio & (ratio - 1)) != 0)
+    cfg.fail("integrator.limiter_ratio", "must be a power of two (time steps are powers of two)");
+  p.limiter_bins = static_cast<int>(std::lround(std::log2(static_cast<double>(ratio))));
+  p.global_steps = cfg.get_bool("integrator.global_steps");
+  return p;
+}
+
+namespace {
+
+struct PhaseTimer {
+  std::map<std::string, double>& acc;
+  std::string name;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  ~PhaseTimer() {
+    acc[name] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+};
+
+std::shared_ptr<spdlog::logger> make_logger(const std::string& dir, bool quiet, bool append) {
+  std::vector<spdlog::sink_ptr> sinks;
+  if (!quiet) sinks.push_back(std::make_shared<spdlog::sinks::stdout_color_sink_mt>());
+  sinks.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(dir + "/isph.log", !append));
+  auto log = std::make_shared<spdlog::logger>("isph", sinks.begin(), sinks.end());
+  log->set_pattern("[%H:%M:%S] %v");
+  log->flush_on(spdlog::level::info);
+  return log;
+}
+
+}  // namespace
+
+Simulation::Simulation(Config cfg, RunOptions opt) : cfg_(std::move(cfg)), opt_(std::move(opt)) {
+  // Order matters: validate everything and read the input before anything is written.
+  setup_params();
+  if (!opt_.restart_snapshot.empty()) {
+    SnapshotMeta meta;
+    Particles p = read_snapshot(opt_.restart_snapshot, &meta);
+    setup_outputs();
+    start_from_restart(std::move(p), meta);
+    return;
+  }
+  const bool has_file = cfg_.has("ics.file"), has_problem = cfg_.has("ics.problem");
+  if (has_file == has_problem)
+    cfg_.fail(has_file ? "ics.problem" : "ics.file",
+              "exactly one of ics.file and ics.problem must be given");
+  InitialConditions ics;
+  if (has_file) {
+    ReadOptions ro;
+    if (cfg_.has("ics.box_size")) ro.box_size = cfg_.get_vec3("ics.box_size");
+    if (cfg_.has("ics.periodic")) ro.periodic = cfg_.get_bool("ics.periodic");
+    ics = read_initial_conditions(cfg_.get_string("ics.file"), ro);
+  } else {
+    ics = ics::make_problem(cfg_);
+  }
+  setup_outputs();
+  start_from_ics(std::move(ics));
+}
+
+Simulation::Simulation(Config cfg, RunOptions opt, InitialConditions ics)
+    : cfg_(std::move(cfg)), opt_(std::move(opt)) {
+  setup_params();
+  setup_outputs();
+  start_from_ics(std::move(ics));
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::setup_params() {
+  units_ = UnitSystem::from_name(cfg_.get_string("run.units"), cfg_.get_float("run.hubble"));
+  hp_ = hydro::HydroParams::from_config(cfg_);
+  ip_ = IntegratorParams::from_config(cfg_);
+  pot_ = external::Potential::from_config(cfg_, units_.G);
+  if (cfg_.get_float("hydro.alpha_min") > cfg_.get_float("hydro.alpha_max"))
+    cfg_.fail("hydro.alpha_min", "must not exceed hydro.alpha_max");
+  if (const int64_t th = cfg_.get_int("run.threads"); th > 0) omp_set_num_threads(static_cast<int>(th));
+  snapshot_interval_ = cfg_.get_float("output.snapshot_interval");
+  energy_interval_ = cfg_.get_float("output.energy_interval");
+  out_dir_ = cfg_.get_string("output.dir");
+}
+
+void Simulation::setup_outputs() {
+  std::error_code ec;
+  fs::create_directories(out_dir_, ec);
+  if (ec) cfg_.fail("output.dir", "cannot create directory '" + out_dir_ + "': " + ec.message());
+  {
+    std::ofstream f(out_dir_ + "/used_parameters.toml");
+    if (!f) cfg_.fail("output.dir", "cannot write into '" + out_dir_ + "'");
+    f << "# Parameters used by this run (defaults filled in), from " << cfg_.source() << "\n"
+      << cfg_.to_toml();
+  }
+  const bool restart = !opt_.restart_snapshot.empty();
+  auto log = make_logger(out_dir_, opt_.quiet, restart);
+  spdlog::set_default_logger(log);
+  wall_start_ = std::chrono::steady_clock::now();
+}
+
+std::string Simulation::snapshot_path(int index) const {
+  char name[64];
+  std::snprintf(name, sizeof name, "_%03d.hdf5", index);
+  return out_dir_ + "/" + cfg_.get_string("output.basename") + name;
+}
+
+void Simulation::reorder() {
+  // Space-filling-curve order of each type's range: neighbours in memory are neighbours in space.
+  for (int t = 0; t < kNumTypes; ++t) {
+    const std::size_t n = p_.count[t], o = p_.offset(t);
+    if (n < 2) continue;
+    auto perm = tree::morton_order(p_.x.data() + o, p_.y.data() + o, p_.z.data() + o, n, p_.box);
+    p_.permute(o, perm);
+  }
+}
+
+void Simulation::start_from_ics(InitialConditions ics) {
+  p_ = std::move(ics.particles);
+  const std::size_t ng = p_.n_gas();
+  if (ics.internal_energy.size() != ng)
+    throw Error("initial conditions: " + std::to_string(ics.internal_energy.size()) +
+                " internal energies for " + std::to_string(ng) + " gas particles");
+  // Timeline: t_end - t_begin is a whole number of bin-0 steps (dt_max shrinks to fit).
+  timeline_.t_begin = p_.time;
+  const double t_end = cfg_.get_float("run.t_end");
+  if (!(t_end > timeline_.t_begin))
+    cfg_.fail("run.t_end", "must be larger than the initial time " + std::to_string(p_.time));
+  const double span = t_end - timeline_.t_begin;
+  const double n0 = std::ceil(span / cfg_.get_float("integrator.dt_max") - 1e-9);
+  timeline_.dt_max = span / n0;
+  timeline_.max_bins = static_cast<int>(cfg_.get_int("integrator.max_bins"));
+  if (n0 * std::ldexp(1.0, timeline_.max_bins) > 4e18)
+    cfg_.fail("integrator.max_bins", "t_end / dt_max * 2^max_bins overflows the integer timeline");
+  timeline_.ti_end = static_cast<int64_t>(n0) * timeline_.ticks_per_bin0();
+  ti_current_ = 0;
+  step_ = 0;
+  if (snapshot_interval_ > 0) {
+    const double k = std::max(1.0, std::round(snapshot_interval_ / timeline_.dt_max));
+    snap_ticks_ = static_cast<int64_t>(k) * timeline_.ticks_per_bin0();
+  }
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      double& c = k == 0 ? p_.x[i] : (k == 1 ? p_.y[i] : p_.z[i]);
+      c = p_.box.wrap(c, k);
+    }
+  // Keep the ICs' u through the reorder by carrying it in the entropy slot until rho is known.
+  auto& g = p_.gas;
+  for (std::size_t i = 0; i < ng; ++i) g.entropy[i] = ics.internal_energy[i];
+  reorder();
+  if (!ics.has_smoothing_length && ng > 0) {
+    // First guess from the mean density of the gas over its bounding volume.
+    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    double mtot = 0;
+    for (std::size_t i = 0; i < ng; ++i) {
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::min(lo[k], p_.pos(i)[k]);
+        hi[k] = std::max(hi[k], p_.pos(i)[k]);
+      }
+      mtot += p_.mass[i];
+    }
+    double vol = 1;
+    for (int k = 0; k < 3; ++k) vol *= p_.box.periodic[k] ? p_.box.length[k] : std::max(hi[k] - lo[k], 1e-30);
+    const double rho = mtot / vol, eta = std::cbrt(3.0 * hp_.neighbours / (4 * M_PI)) / 2;
+    for (std::size_t i = 0; i < ng; ++i) g.h[i] = eta * std::cbrt(p_.mass[i] / rho);
+  }
+  std::vector<double> u(g.entropy.begin(), g.entropy.end());
+  const double gm1 = hp_.gamma - 1;
+  std::fill(g.entropy_pred.begin(), g.entropy_pred.end(), 0.0);
+  for (std::size_t i = 0; i < ng; ++i) {
+    g.vpx[i] = p_.vx[i];
+    g.vpy[i] = p_.vy[i];
+    g.vpz[i] = p_.vz[i];
+    g.alpha[i] = hp_.viscosity == hydro::ViscosityScheme::Constant ? hp_.alpha_max : hp_.alpha_min;
+  }
+  std::vector<uint32_t> all_gas(ng), all(p_.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<uint32_t>(i);
+  for (std::size_t i = 0; i < ng; ++i) all_gas[i] = static_cast<uint32_t>(i);
+  if (ng > 0) {
+    gas_tree_.build(p_.x.data(), p_.y.data(), p_.z.data(), ng, p_.box);
+    hydro::compute_density(p_, gas_tree_, all_gas, hp_, hstats_);
+    // A = (gamma - 1) u / rho^(gamma - 1); then P = A rho^gamma.
+    for (std::size_t i = 0; i < ng; ++i) {
+      g.entropy[i] = gm1 * u[i] / std::pow(g.rho[i], gm1);
+      g.entropy_pred[i] = g.entropy[i];
+      g.pressure[i] = g.entropy[i] * std::pow(g.rho[i], hp_.gamma);
+      g.sound_speed[i] = std::sqrt(hp_.gamma * g.pressure[i] / g.rho[i]);
+    }
+  }
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    p_.ti_begin[i] = 0;
+    p_.ti_end[i] = 0;
+  }
+  compute_forces(all_gas, all);
+  for (std::size_t i = 0; i < ng; ++i) g.div_v_old[i] = g.div_v[i];
+  assign_time_steps(all, true);
+  energy_.open(out_dir_ + "/energy.csv", false, 0);
+  next_energy_time_ = timeline_.t_begin;
+  spdlog::info("ISPH run: {} ({} gas, {} dark matter, {} boundary, {} stars), gradients={}, "
+               "kernel={}, N_nn={}, threads={}",
+               ics.description, p_.count[0], p_.count[1], p_.count[2], p_.count[4],
+               cfg_.get_string("hydro.gradients"), cfg_.get_string("hydro.kernel"),
+               hp_.neighbours, omp_get_max_threads());
+  spdlog::info("timeline: t = {} .. {}, dt_max = {:.6g}, {} bins", timeline_.t_begin, t_end,
+               timeline_.dt_max, timeline_.max_bins);
+  maybe_outputs(false);
+}
+
+void Simulation::start_from_restart(Particles p, const SnapshotMeta& meta) {
+  const std::string& path = opt_.restart_snapshot;
+  p_ = std::move(p);
+  timeline_.t_begin = meta.t_begin;
+  timeline_.dt_max = meta.dt_max;
+  timeline_.max_bins = meta.max_bins;
+  if (!(meta.dt_max > 0) || meta.max_bins <= 0)
+    throw InputError(path, "ISPH", "not a restartable ISPH snapshot (no integrator state)");
+  const double t_end = cfg_.get_float("run.t_end");
+  const double n0 = std::round((t_end - timeline_.t_begin) / timeline_.dt_max);
+  if (std::abs(timeline_.t_begin + n0 * timeline_.dt_max - t_end) > 1e-9 * std::max(1.0, std::abs(t_end)))
+    cfg_.fail("run.t_end", "on restart, t_end - t_begin must stay a whole number of dt_max = " +
+                               std::to_string(timeline_.dt_max));
+  timeline_.ti_end = static_cast<int64_t>(n0) * timeline_.ticks_per_bin0();
+  ti_current_ = meta.ti_current;
+  step_ = meta.step;
+  if (ti_current_ >= timeline_.ti_end)
+    cfg_.fail("run.t_end", "the restart snapshot is already at or past t_end");
+  if (snapshot_interval_ > 0) {
+    const double k = std::max(1.0, std::round(snapshot_interval_ / timeline_.dt_max));
+    snap_ticks_ = static_cast<int64_t>(k) * timeline_.ticks_per_bin0();
+  }
+  energy_.open(out_dir_ + "/energy.csv", true, time());
+  const double t = time();
+  next_energy_time_ = energy_interval_ > 0 ? t + energy_interval_ : t;
+  spdlog::info("restart from {} at t = {} (step {})", path, t, step_);
+}
+
+void Simulation::compute_forces(std::span<const uint32_t> active_gas,
+                                std::span<const uint32_t> active_all) {
+  const std::size_t ng = p_.n_gas();
+  if (ng > 0 && !active_gas.empty()) {
+    {
+      PhaseTimer t{phase_s_, "tree"};
+      gas_tree_.build(p_.x.data(), p_.y.data(), p_.z.data(), ng, p_.box);
+    }
+    {
+      PhaseTimer t{phase_s_, "density"};
+      hydro::compute_density(p_, gas_tree_, active_gas, hp_, hstats_);
+    }
+    {
+      PhaseTimer t{phase_s_, "neighbour lists"};
+      std::vector<double>& r = radii_;
+      r.resize(ng);
+      const double zeta = kernels::with_kernel(hp_.kernel, [](auto k) { return decltype(k)::zeta; });
+      for (std::size_t i = 0; i < ng; ++i) r[i] = zeta * p_.gas.h[i];
+      gas_tree_.set_radii(r.data());
+      nl_ = tree::build_symmetric_lists(gas_tree_, r.data(), active_gas);
+      nl_owner_.assign(active_gas.begin(), active_gas.end());
+    }
+    {
+      PhaseTimer t{phase_s_, "gradients"};
+      hydro::compute_gradients(p_, nl_, active_gas, hp_, hstats_);
+    }
+    {
+      PhaseTimer t{phase_s_, "forces"};
+      hydro::compute_forces(p_, nl_, active_gas, hp_, hstats_);
+    }
+  }
+  PhaseTimer t{phase_s_, "external"};
+  // Hydro set the gas accelerations; everything else starts from zero. External fields add.
+  for (uint32_t i : active_all) {
+    if (i >= ng) {
+      p_.ax[i] = p_.ay[i] = p_.az[i] = 0;
+    }
+    if (pot_.active()) {
+      const Vec3 g = pot_.acceleration(p_.pos(i));
+      p_.ax[i] += g.x;
+      p_.ay[i] += g.y;
+      p_.az[i] += g.z;
+      p_.potential[i] = pot_.phi(p_.pos(i));
+    }
+  }
+}
+
+double Simulation::particle_timestep(std::size_t i) const {
+  double dt = std::numeric_limits<double>::infinity();
+  const double amag = norm(p_.acc(i));
+  const bool gas = i < p_.n_gas();
+  const double len = gas ? p_.gas.h[i] : p_.softening[i];
+  if (gas) dt = std::min(dt, hydro::hydro_timestep(p_, i, hp_));
+  if (amag > 0 && len > 0) dt = std::min(dt, ip_.acceleration_eta * std::sqrt(len / amag));
+  if (pot_.active()) dt = std::min(dt, pot_.timestep(p_.pos(i)));
+  return dt;
+}
+
+void Simulation::assign_time_steps(std::span<const uint32_t> active_all, bool initial) {
+  PhaseTimer timer{phase_s_, "time steps"};
+  const std::size_t n = active_all.size(), ng = p_.n_gas();
+  std::vector<int> new_bin(n);
+  std::atomic<bool> too_small{false};
+  std::atomic<std::size_t> bad{0};
+  // Criteria: Courant (hydro), acceleration, external potential; then the limiter against the
+  // neighbours' current bins (Saitoh & Makino 2009: dt_i <= ratio dt_j).
+#pragma omp parallel for schedule(static)
+  for (std::size_t k = 0; k < n; ++k) {
+    const uint32_t i = active_all[k];
+    const double dt = particle_timestep(i);
+    int b = timeline_.bin_for(dt);
+    if (b > timeline_.max_bins) {
+      too_small = true;
+      bad = i;
+      b = timeline_.max_bins;
+    }
+    new_bin[k] = b;
+  }
+  if (too_small) {
+    throw Error("time step of particle " + std::to_string(p_.id[bad.load()]) + " (dt = " +
+                std::to_string(particle_timestep(bad.load())) + ") is below dt_max / 2^max_bins = " +
+                std::to_string(timeline_.dt_of(1)) + " at t = " + std::to_string(time()) +
+                "; increase integrator.max_bins or check the initial conditions");
+  }
+  if (ip_.limiter && !initial && !nl_owner_.empty()) {
+    // Active gas: no more than limiter_bins coarser than any neighbour's current bin.
+    std::vector<int> pos_in_list(ng, -1);
+    for (std::size_t k = 0; k < nl_owner_.size(); ++k) pos_in_list[nl_owner_[k]] = static_cast<int>(k);
+#pragma omp parallel for schedule(static)
+    for (std::size_t k = 0; k < n; ++k) {
+      const uint32_t i = active_all[k];
+      if (i >= ng || pos_in_list[i] < 0) continue;
+      int bmax = 0;
+      for (uint32_t j : nl_.of(pos_in_list[i])) bmax = std::max<int>(bmax, p_.time_bin[j]);
+      new_bin[k] = std::max(new_bin[k], bmax - ip_.limiter_bins);
+    }
+  }
+  if (ip_.global_steps || initial) {
+    int bmax = 0;
+    for (int b : new_bin) bmax = std::max(bmax, b);
+    if (ip_.global_steps) std::fill(new_bin.begin(), new_bin.end(), bmax);
+  }
+  if (initial && ip_.limiter && ng > 0) {
+    // At the start every particle is active: relax the bins over neighbours until consistent.
+    std::vector<double> r(ng);
+    for (int pass = 0; pass < 64; ++pass) {
+      bool changed = false;
+      for (std::size_t k = 0; k < n; ++k) p_.time_bin[active_all[k]] = static_cast<int8_t>(new_bin[k]);
+      for (std::size_t k = 0; k < nl_owner_.size(); ++k) {
+        const uint32_t i = nl_owner_[k];
+        int bmax = 0;
+        for (uint32_t j : nl_.of(k)) bmax = std::max<int>(bmax, p_.time_bin[j]);
+        if (new_bin[i] < bmax - ip_.limiter_bins) {
+          new_bin[i] = bmax - ip_.limiter_bins;
+          changed = true;
+        }
+      }
+      if (!changed) break;
+    }
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const uint32_t i = active_all[k];
+    const int b = timeline_.aligned_bin(new_bin[k], ti_current_);
+    p_.time_bin[i] = static_cast<int8_t>(b);
+    p_.ti_begin[i] = ti_current_;
+    p_.ti_end[i] = ti_current_ + timeline_.step_ticks(b);
+  }
+  if (ip_.limiter && !initial && !nl_owner_.empty() && !ip_.global_steps) {
+    // Wake-up (Saitoh & Makino 2009; Durier & Dalla Vecchia 2012): an inactive neighbour whose
+    // step is too long for an active particle's new step ends early, at the next boundary of
+    // the allowed bin, and its opening half-kick is corrected to the shortened step.
+    std::vector<int> need(ng, -1);
+    std::vector<int> pos_in_list(ng, -1);
+    for (std::size_t k = 0; k < nl_owner_.size(); ++k) pos_in_list[nl_owner_[k]] = static_cast<int>(k);
+    for (std::size_t k = 0; k < n; ++k) {
+      const uint32_t i = active_all[k];
+      if (i >= ng || pos_in_list[i] < 0) continue;
+      const int req = p_.time_bin[i] - ip_.limiter_bins;
+      for (uint32_t j : nl_.of(pos_in_list[i]))
+        if (p_.ti_begin[j] != ti_current_ && p_.time_bin[j] < req) need[j] = std::max(need[j], req);
+    }
+    const double tick = timeline_.tick();
+    for (std::size_t j = 0; j < ng; ++j) {
+      if (need[j] < 0) continue;
+      const int64_t s = timeline_.step_ticks(need[j]);
+      const int64_t te = (ti_current_ / s + 1) * s;
+      if (te >= p_.ti_end[j]) continue;
+      const double undo = 0.5 * static_cast<double>(p_.ti_end[j] - te) * tick;
+      p_.vx[j] -= p_.ax[j] * undo;
+      p_.vy[j] -= p_.ay[j] * undo;
+      p_.vz[j] -= p_.az[j] * undo;
+      p_.gas.entropy[j] -= p_.gas.dentropy_dt[j] * undo;
+      p_.ti_end[j] = te;
+      p_.time_bin[j] = static_cast<int8_t>(need[j]);
+    }
+  }
+}
+
+void Simulation::open_kick() {
+  PhaseTimer t{phase_s_, "kick/drift"};
+  const double tick = timeline_.tick();
+  const std::size_t ng = p_.n_gas();
+  const double amin = cfg_.get_float("hydro.min_entropy");
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    if (p_.ti_begin[i] != ti_current_) continue;
+    const double dt2 = 0.5 * static_cast<double>(p_.ti_end[i] - p_.ti_begin[i]) * tick;
+    p_.vx[i] += p_.ax[i] * dt2;
+    p_.vy[i] += p_.ay[i] * dt2;
+    p_.vz[i] += p_.az[i] * dt2;
+    if (i < ng) p_.gas.entropy[i] = std::max(amin, p_.gas.entropy[i] + p_.gas.dentropy_dt[i] * dt2);
+  }
+}
+
+int64_t Simulation::drift_to_next() {
+  PhaseTimer t{phase_s_, "kick/drift"};
+  int64_t ti_next = timeline_.ti_end;
+  for (std::size_t i = 0; i < p_.size(); ++i) ti_next = std::min(ti_next, p_.ti_end[i]);
+  const double tick = timeline_.tick();
+  const double dt = static_cast<double>(ti_next - ti_current_) * tick;
+  const std::size_t ng = p_.n_gas();
+  auto& g = p_.gas;
+  const double gamma = hp_.gamma;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    p_.x[i] = p_.box.wrap(p_.x[i] + p_.vx[i] * dt, 0);
+    p_.y[i] = p_.box.wrap(p_.y[i] + p_.vy[i] * dt, 1);
+    p_.z[i] = p_.box.wrap(p_.z[i] + p_.vz[i] * dt, 2);
+    if (i >= ng) continue;
+    // Predicted state at ti_next from the half-kicked one: v(t) = v_half + a (t - t_mid).
+    const double tm = (static_cast<double>(ti_next) - 0.5 * static_cast<double>(p_.ti_begin[i] + p_.ti_end[i])) * tick;
+    g.vpx[i] = p_.vx[i] + p_.ax[i] * tm;
+    g.vpy[i] = p_.vy[i] + p_.ay[i] * tm;
+    g.vpz[i] = p_.vz[i] + p_.az[i] * tm;
+    g.entropy_pred[i] = g.entropy[i] + g.dentropy_dt[i] * tm;
+    // Density and h follow the continuity equation until recomputed: d ln rho/dt = -div v.
+    g.rho[i] *= std::exp(-g.div_v[i] * dt);
+    g.h[i] *= std::exp(g.div_v[i] * dt / 3.0);
+    g.pressure[i] = g.entropy_pred[i] * std::pow(g.rho[i], gamma);
+    g.sound_speed[i] = std::sqrt(gamma * g.pressure[i] / g.rho[i]);
+  }
+  ti_current_ = ti_next;
+  return ti_next;
+}
+
+void Simulation::close_kick(std::span<const uint32_t> active_all) {
+  PhaseTimer t{phase_s_, "kick/drift"};
+  const double tick = timeline_.tick();
+  const std::size_t ng = p_.n_gas();
+  const double amin = cfg_.get_float("hydro.min_entropy");
+  std::vector<uint32_t> act_gas;
+  std::vector<double> dts;
+  for (uint32_t i : active_all) {
+    const double dt = static_cast<double>(p_.ti_end[i] - p_.ti_begin[i]) * tick;
+    const double dt2 = 0.5 * dt;
+    p_.vx[i] += p_.ax[i] * dt2;
+    p_.vy[i] += p_.ay[i] * dt2;
+    p_.vz[i] += p_.az[i] * dt2;
+    if (i < ng) {
+      p_.gas.entropy[i] = std::max(amin, p_.gas.entropy[i] + p_.gas.dentropy_dt[i] * dt2);
+      p_.gas.entropy_pred[i] = p_.gas.entropy[i];
+      p_.gas.vpx[i] = p_.vx[i];
+      p_.gas.vpy[i] = p_.vy[i];
+      p_.gas.vpz[i] = p_.vz[i];
+      act_gas.push_back(i);
+      dts.push_back(dt);
+    }
+  }
+  hydro::update_viscosity(p_, act_gas, dts, hp_);
+}
+
+EnergyRow Simulation::energy() const {
+  EnergyRow r;
+  r.time = time();
+  const std::size_t ng = p_.n_gas();
+  const auto& g = p_.gas;
+  const double gm1 = hp_.gamma - 1;
+  double ek = 0, eth = 0, ep = 0, px = 0, py = 0, pz = 0, lx = 0, ly = 0, lz = 0;
+#pragma omp parallel for reduction(+ : ek, eth, ep, px, py, pz, lx, ly, lz) schedule(static)
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    Vec3 v = p_.vel(i);
+    if (i < ng) {
+      v = {g.vpx[i], g.vpy[i], g.vpz[i]};
+      eth += p_.mass[i] * g.entropy_pred[i] * std::pow(g.rho[i], gm1) / gm1;
+    }
+    const double m = p_.mass[i];
+    ek += 0.5 * m * dot(v, v);
+    if (pot_.active()) ep += m * pot_.phi(p_.pos(i));
+    px += m * v.x;
+    py += m * v.y;
+    pz += m * v.z;
+    const Vec3 l = cross(p_.pos(i), v) * m;
+    lx += l.x;
+    ly += l.y;
+    lz += l.z;
+  }
+  r.kinetic = ek;
+  r.thermal = eth;
+  r.potential = ep;
+  r.momentum = {px, py, pz};
+  r.angular_momentum = {lx, ly, lz};
+  return r;
+}
+
+void Simulation::write_snapshot(int index) {
+  PhaseTimer t{phase_s_, "snapshots"};
+  SnapshotMeta meta;
+  meta.time = time();
+  meta.units = units_;
+  meta.used_parameters = cfg_.to_toml();
+  meta.step = step_;
+  meta.ti_current = ti_current_;
+  meta.dt_max = timeline_.dt_max;
+  meta.max_bins = timeline_.max_bins;
+  meta.t_begin = timeline_.t_begin;
+  meta.gamma = hp_.gamma;
+  p_.time = meta.time;
+  const std::string path = snapshot_path(index);
+  isph::write_snapshot(path, p_, meta);
+  spdlog::info("wrote {} (t = {:.6g})", path, meta.time);
+}
+
+void Simulation::maybe_outputs(bool force_final) {
+  const double t = time();
+  if (energy_interval_ <= 0 || t >= next_energy_time_ - 1e-12 * std::max(1.0, std::abs(t)) || force_final) {
+    energy_.write(energy());
+    if (energy_interval_ > 0)
+      while (next_energy_time_ <= t + 1e-12 * std::max(1.0, std::abs(t))) next_energy_time_ += energy_interval_;
+  }
+  const bool at_end = ti_current_ >= timeline_.ti_end;
+  if (snap_ticks_ > 0 && ti_current_ % snap_ticks_ == 0 && !at_end)
+    write_snapshot(static_cast<int>(ti_current_ / snap_ticks_));
+  if (at_end) {
+    const int idx = snap_ticks_ > 0 ? static_cast<int>((ti_current_ + snap_ticks_ - 1) / snap_ticks_) : 0;
+    write_snapshot(idx);
+  }
+}
+
+void Simulation::log_progress(std::size_t n_active, double dt) {
+  const double t = time(), t_end = timeline_.time_of(timeline_.ti_end);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+  const double frac = (t - t_wall_start_sim_) / std::max(1e-300, t_end - t_wall_start_sim_);
+  const double eta = frac > 0 ? wall * (1 - frac) / frac : 0;
+  spdlog::info("step {:>7} t = {:<12.6g} dt = {:<11.4g} active {:>9}/{:<9} ETA {:.0f}:{:02.0f}", step_, t,
+               dt, n_active, p_.size(), std::floor(eta / 60), std::fmod(eta, 60.0));
+}
+
+int64_t Simulation::run() {
+  const int64_t max_steps = cfg_.get_int("run.max_steps");
+  const int64_t log_every = cfg_.get_int("output.log_interval");
+  t_wall_start_sim_ = time();
+  wall_start_ = std::chrono::steady_clock::now();
+  std::vector<uint32_t> active_all, active_gas;
+  const std::size_t ng = p_.n_gas();
+  int64_t steps_here = 0;
+  while (ti_current_ < timeline_.ti_end) {
+    if (max_steps > 0 && steps_here >= max_steps) {
+      spdlog::warn("stopping after run.max_steps = {} steps at t = {} (no final snapshot)", max_steps, time());
+      break;
+    }
+    open_kick();
+    const int64_t ti_prev = ti_current_;
+    drift_to_next();
+    active_all.clear();
+    active_gas.clear();
+    for (std::size_t i = 0; i < p_.size(); ++i)
+      if (p_.ti_end[i] == ti_current_) {
+        active_all.push_back(static_cast<uint32_t>(i));
+        if (i < ng) active_gas.push_back(static_cast<uint32_t>(i));
+      }
+    compute_forces(active_gas, active_all);
+    close_kick(active_all);
+    ++step_;
+    ++steps_here;
+    if (hstats_.isph_fallbacks > isph_fallbacks_logged_) {
+      spdlog::warn("ISPH: {} ill-conditioned tau matrices so far fell back to kernel gradients",
+                   hstats_.isph_fallbacks);
+      isph_fallbacks_logged_ = hstats_.isph_fallbacks * 2;
+    }
+    // New steps are assigned (and a due reorder done) before outputs, so that a snapshot holds
+    // exactly the state the next step starts from: restarts are bit-identical.
+    if (ti_current_ < timeline_.ti_end) assign_time_steps(active_all, false);
+    if (step_ % 64 == 0 && ti_current_ < timeline_.ti_end) {
+      bool synced = true;
+      for (std::size_t i = 0; i < p_.size() && synced; ++i) synced = p_.ti_begin[i] == ti_current_;
+      if (synced) {
+        PhaseTimer t{phase_s_, "reorder"};
+        reorder();
+        nl_owner_.clear();  // lists refer to the old order; rebuilt by the next force step
+      }
+    }
+    maybe_outputs(false);
+    if (step_ % log_every == 0) log_progress(active_all.size(), timeline_.dt_of(ti_current_ - ti_prev));
+  }
+  double total = 0;
+  for (const auto& [k, v] : phase_s_) total += v;
+  spdlog::info("done: {} steps, t = {:.6g}; time per phase:", steps_here, time());
+  for (const auto& [k, v] : phase_s_)
+    spdlog::info("  {:<16} {:9.3f} s  ({:5.1f}%)", k, v, 100 * v / std::max(total, 1e-300));
+  return steps_here;
+}
+
+}  // namespace isph::integrate

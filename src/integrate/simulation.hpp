@@ -1,0 +1,99 @@
+#pragma once
+// The simulation driver: kick-drift-kick leapfrog on hierarchical power-of-two time steps with
+// the Saitoh & Makino (2009) neighbour time-step limiter, calling the hydro loops (src/hydro),
+// external potentials (src/external) and snapshot I/O (src/io). It owns the particles and the
+// timeline; physics lives in the modules it calls.
+#include <chrono>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/config.hpp"
+#include "core/initial_conditions.hpp"
+#include "core/particles.hpp"
+#include "core/units.hpp"
+#include "external/potentials.hpp"
+#include "hydro/hydro.hpp"
+#include "integrate/energy_log.hpp"
+#include "integrate/timeline.hpp"
+#include "io/snapshot.hpp"
+#include "tree/octree.hpp"
+
+namespace isph::integrate {
+
+struct IntegratorParams {
+  double acceleration_eta = 0.3;
+  bool limiter = true;
+  int limiter_bins = 2;  // log2(limiter_ratio)
+  bool global_steps = false;
+  static IntegratorParams from_config(const Config& cfg);
+};
+
+struct RunOptions {
+  std::string restart_snapshot;  // empty: start from the configured ICs
+  bool quiet = false;            // no progress lines on stdout (tests)
+};
+
+class Simulation {
+ public:
+  Simulation(Config cfg, RunOptions opt);
+  // Uses the given ICs instead of the configured ones (tests, tools).
+  Simulation(Config cfg, RunOptions opt, InitialConditions ics);
+  ~Simulation();
+
+  // Advances to run.t_end, writing snapshots, energy.csv and the log. Returns steps taken.
+  int64_t run();
+
+  const Particles& particles() const { return p_; }
+  Particles& particles() { return p_; }
+  double time() const { return timeline_.time_of(ti_current_); }
+  int64_t steps() const { return step_; }
+  const hydro::HydroStats& hydro_stats() const { return hstats_; }
+  EnergyRow energy() const;
+  const std::map<std::string, double>& phase_seconds() const { return phase_s_; }
+  std::string snapshot_path(int index) const;
+
+ private:
+  void setup_params();
+  void setup_outputs();
+  void start_from_ics(InitialConditions ics);
+  void start_from_restart(Particles p, const SnapshotMeta& meta);
+  void reorder();
+  void compute_forces(std::span<const uint32_t> active_gas, std::span<const uint32_t> active_all);
+  void open_kick();
+  int64_t drift_to_next();
+  void close_kick(std::span<const uint32_t> active_all);
+  void assign_time_steps(std::span<const uint32_t> active_all, bool initial);
+  double particle_timestep(std::size_t i) const;
+  void write_snapshot(int index);
+  void maybe_outputs(bool force_final);
+  void log_progress(std::size_t n_active, double dt);
+
+  Config cfg_;
+  RunOptions opt_;
+  Particles p_;
+  UnitSystem units_;
+  hydro::HydroParams hp_;
+  hydro::HydroStats hstats_;
+  IntegratorParams ip_;
+  external::Potential pot_;
+  Timeline timeline_;
+  tree::Octree gas_tree_;
+  tree::NeighbourList nl_;             // symmetric lists of the active gas of the last force step
+  std::vector<uint32_t> nl_owner_;     // active gas index per list
+  std::vector<double> radii_;          // zeta * h of all gas (symmetric searches)
+  EnergyLog energy_;
+  std::string out_dir_;
+  int64_t ti_current_ = 0;
+  int64_t step_ = 0;
+  double snapshot_interval_ = 0, energy_interval_ = 0;
+  int64_t snap_ticks_ = 0;             // snapshot spacing in ticks (0: only t_end)
+  double next_energy_time_ = 0;
+  std::map<std::string, double> phase_s_;
+  std::chrono::steady_clock::time_point wall_start_;
+  double t_wall_start_sim_ = 0;
+  std::size_t isph_fallbacks_logged_ = 0;
+};
+
+}  // namespace isph::integrate

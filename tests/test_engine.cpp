@@ -1,0 +1,263 @@
+// The whole engine against exact answers: Sod (exact Riemann solver), Sedov-Taylor (similarity
+// solution), Gresho (stationary vortex, ISPH vs standard), conservation laws, restarts, and
+// configuration errors that must stop a run before anything is written. Resolutions here are
+// modest so the suite stays fast; `make validate` runs the resolution studies (validate_*.cpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+
+#include "core/error.hpp"
+#include "integrate/simulation.hpp"
+#include "io/snapshot.hpp"
+#include "support/engine_runs.hpp"
+#include "support/riemann_exact.hpp"
+#include "support/sedov_exact.hpp"
+
+using namespace isph;
+namespace fs = std::filesystem;
+
+namespace {
+
+integrate::RunOptions quiet() {
+  integrate::RunOptions o;
+  o.quiet = true;
+  return o;
+}
+
+struct SodErrors {
+  double rho = 0, p = 0, v = 0;
+};
+
+// L1 errors of density, pressure and v_x against the exact solution over the tube, folding the
+// periodic mirror interface at x = 1.5 onto the one at x = 0.5.
+SodErrors sod_errors(const Particles& p, double t, double gamma) {
+  exact::RiemannSolver rs({1.0, 0.0, 1.0}, {0.125, 0.0, 0.1}, gamma);
+  SodErrors e;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < p.n_gas(); ++i) {
+    double x = p.x[i], v = p.vx[i];
+    if (x >= 1.0) {
+      x = 2.0 - x;
+      v = -v;
+    }
+    const auto s = rs.at(x, t, 0.5);
+    const double rho = p.gas.rho[i];
+    const double pr = p.gas.entropy[i] * std::pow(rho, gamma);
+    e.rho += std::abs(rho - s.rho);
+    e.p += std::abs(pr - s.p);
+    e.v += std::abs(v - s.u);
+    ++n;
+  }
+  e.rho /= n;
+  e.p /= n;
+  e.v /= n;
+  return e;
+}
+
+SodErrors run_sod(const std::string& name, int res, const std::string& gradients) {
+  auto cfg = testsupport::run_config(R"(
+[run]
+t_end = 0.2
+[ics]
+problem = "sod"
+arrangement = "glass"
+[output]
+dir = "x"
+[integrator]
+dt_max = 0.01
+)",
+                                 name, {"ics.resolution=" + std::to_string(res), "hydro.gradients=" + gradients});
+  integrate::Simulation sim(std::move(cfg), quiet());
+  sim.run();
+  EXPECT_NEAR(sim.time(), 0.2, 1e-12);
+  return sod_errors(sim.particles(), 0.2, 5.0 / 3.0);
+}
+
+}  // namespace
+
+TEST(EngineSod, IsphMatchesExactRiemannSolution) {
+  const auto e = run_sod("sod_isph_32", 32, "integral");
+  std::printf("Sod res 32 ISPH: L1 rho %.4f  P %.4f  v %.4f\n", e.rho, e.p, e.v);
+  EXPECT_LT(e.rho, 0.02);
+  EXPECT_LT(e.p, 0.02);
+  EXPECT_LT(e.v, 0.04);
+}
+
+TEST(EngineSod, StandardSphRunsToo) {
+  const auto e = run_sod("sod_std_32", 32, "standard");
+  std::printf("Sod res 32 standard: L1 rho %.4f  P %.4f  v %.4f\n", e.rho, e.p, e.v);
+  EXPECT_LT(e.rho, 0.03);
+}
+
+TEST(EngineSod, SnapshotWrittenAtEndAndParametersRecorded) {
+  auto cfg = testsupport::run_config("[run]\nt_end = 0.02\n[ics]\nproblem = \"sod\"\nresolution = 16\n[output]\ndir = \"x\"\n",
+                                 "sod_outputs");
+  const std::string dir = cfg.get_string("output.dir");
+  integrate::Simulation sim(std::move(cfg), quiet());
+  sim.run();
+  EXPECT_TRUE(fs::exists(dir + "/snapshot_000.hdf5"));
+  EXPECT_TRUE(fs::exists(dir + "/used_parameters.toml"));
+  EXPECT_TRUE(fs::exists(dir + "/energy.csv"));
+  EXPECT_TRUE(fs::exists(dir + "/isph.log"));
+  SnapshotMeta meta;
+  auto p = read_snapshot(dir + "/snapshot_000.hdf5", &meta);
+  EXPECT_NEAR(meta.time, 0.02, 1e-14);
+  EXPECT_NE(meta.used_parameters.find("gradients = 'integral'"), std::string::npos);
+  EXPECT_EQ(p.n_gas(), sim.particles().n_gas());
+}
+
+namespace {
+// Sedov shock radius from the radial density profile: the outermost radius at which the binned
+// density crosses half-way between rho0 and its peak (the middle of the smoothed front).
+double shock_radius(const Particles& p, double rho0) {
+  const int nb = 120;
+  const double rmax = 0.5;
+  std::vector<double> m(nb, 0), n(nb, 0);
+  for (std::size_t i = 0; i < p.n_gas(); ++i) {
+    const double dx = p.x[i] - 0.5, dy = p.y[i] - 0.5, dz = p.z[i] - 0.5;
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const int b = static_cast<int>(r / rmax * nb);
+    if (b >= nb) continue;
+    m[b] += p.gas.rho[i];
+    n[b] += 1;
+  }
+  double peak = 0;
+  int ipeak = 0;
+  for (int b = 0; b < nb; ++b) {
+    if (n[b] > 0) m[b] /= n[b];
+    if (m[b] > peak) {
+      peak = m[b];
+      ipeak = b;
+    }
+  }
+  const double half = 0.5 * (peak + rho0);
+  for (int b = ipeak; b + 1 < nb; ++b)
+    if (m[b] >= half && m[b + 1] < half) {
+      const double f = (m[b] - half) / (m[b] - m[b + 1]);
+      return (b + 0.5 + f) * rmax / nb;
+    }
+  return 0;
+}
+}  // namespace
+
+TEST(EngineSedov, ShockRadiusAndEnergy) {
+  const double t_end = 0.05;
+  auto cfg = testsupport::run_config(R"(
+[run]
+t_end = 0.05
+[ics]
+problem = "sedov"
+resolution = 32
+[output]
+dir = "x"
+[integrator]
+dt_max = 0.005
+)",
+                                 "sedov_32");
+  integrate::Simulation sim(std::move(cfg), quiet());
+  const double e0 = sim.energy().total();
+  sim.run();
+  const double e1 = sim.energy().total();
+  const double R = shock_radius(sim.particles(), 1.0);
+  const double R_exact = exact::SedovSolution(5.0 / 3.0, 1.0, 1.0).shock_radius(t_end);
+  std::printf("Sedov res 32: R = %.4f exact %.4f (%.2f%%), energy error %.2e\n", R, R_exact,
+              100 * (R / R_exact - 1), e1 / e0 - 1);
+  EXPECT_NEAR(R / R_exact, 1.0, 0.03);
+  EXPECT_NEAR(e1 / e0, 1.0, 0.02);
+}
+
+TEST(EngineConservation, MomentumToRoundingWithGlobalSteps) {
+  auto cfg = testsupport::run_config(R"(
+[run]
+t_end = 0.05
+[ics]
+problem = "kelvin_helmholtz"
+resolution = 24
+[output]
+dir = "x"
+[integrator]
+dt_max = 0.005
+global_steps = true
+)",
+                                 "kh_momentum");
+  integrate::Simulation sim(std::move(cfg), quiet());
+  const auto r0 = sim.energy();
+  double pscale = 0;
+  for (std::size_t i = 0; i < sim.particles().size(); ++i)
+    pscale += sim.particles().mass[i] * norm(sim.particles().vel(i));
+  sim.run();
+  const auto r1 = sim.energy();
+  const Vec3 dp = r1.momentum - r0.momentum;
+  std::printf("KH momentum change %.2e %.2e %.2e (scale %.3g), energy error %.2e\n", dp.x, dp.y,
+              dp.z, pscale, r1.total() / r0.total() - 1);
+  EXPECT_LT(norm(dp), 1e-12 * pscale);
+  EXPECT_NEAR(r1.total() / r0.total(), 1.0, 1e-3);
+}
+
+TEST(EngineRestart, BitIdenticalToAContinuousRun) {
+  const std::string base = R"(
+[run]
+t_end = 0.04
+[ics]
+problem = "sedov"
+resolution = 12
+[output]
+dir = "x"
+snapshot_interval = 0.02
+[integrator]
+dt_max = 0.01
+)";
+  auto cfg_a = testsupport::run_config(base, "restart_a");
+  const std::string dir_a = cfg_a.get_string("output.dir");
+  integrate::Simulation a(cfg_a, quiet());
+  a.run();
+  // Second run: from the t = 0.02 snapshot of the first to the same t_end.
+  auto cfg_b = testsupport::run_config(base, "restart_b");
+  const std::string dir_b = cfg_b.get_string("output.dir");
+  integrate::RunOptions ro = quiet();
+  ro.restart_snapshot = dir_a + "/snapshot_001.hdf5";
+  integrate::Simulation b(cfg_b, ro);
+  b.run();
+  const Particles& pa = a.particles();
+  const Particles& pb = b.particles();
+  ASSERT_EQ(pa.size(), pb.size());
+  EXPECT_EQ(a.steps(), b.steps());
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    ASSERT_EQ(pa.id[i], pb.id[i]);
+    ASSERT_EQ(pa.x[i], pb.x[i]) << i;
+    ASSERT_EQ(pa.vy[i], pb.vy[i]) << i;
+    ASSERT_EQ(pa.gas.entropy[i], pb.gas.entropy[i]) << i;
+    ASSERT_EQ(pa.gas.rho[i], pb.gas.rho[i]) << i;
+    ASSERT_EQ(pa.gas.alpha[i], pb.gas.alpha[i]) << i;
+  }
+  // The restarted run's final snapshot equals the continuous run's.
+  auto fa = read_snapshot(dir_a + "/snapshot_002.hdf5", nullptr);
+  auto fb = read_snapshot(dir_b + "/snapshot_002.hdf5", nullptr);
+  for (std::size_t i = 0; i < fa.size(); ++i) ASSERT_EQ(fa.z[i], fb.z[i]);
+}
+
+TEST(EngineErrors, BadConfigurationWritesNothing) {
+  const std::string dir = testsupport::test_output_dir("bad_config");
+  const std::string text = "[run]\nt_end = 1.0\n[ics]\nproblem = \"sod\"\nfile = \"x.hdf5\"\n[output]\ndir = \"" + dir + "\"\n";
+  auto cfg = Config::load_string(text, "bad.toml", run_schema());
+  try {
+    integrate::Simulation sim(cfg, quiet());
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("exactly one of ics.file and ics.problem"), std::string::npos);
+  }
+  EXPECT_FALSE(fs::exists(dir));
+  // A missing ICs file is an InputError, and still nothing is written.
+  auto cfg2 = Config::load_string("[run]\nt_end = 1.0\n[ics]\nfile = \"/nonexistent/ics.hdf5\"\n[output]\ndir = \"" + dir + "\"\n",
+                                  "bad2.toml", run_schema());
+  EXPECT_THROW(integrate::Simulation(cfg2, quiet()), InputError);
+  EXPECT_FALSE(fs::exists(dir));
+  auto cfg3 = Config::load_string("[run]\nt_end = 1.0\n[ics]\nproblem = \"sod\"\n[output]\ndir = \"" + dir +
+                                      "\"\n[integrator]\nlimiter_ratio = 3\n",
+                                  "bad3.toml", run_schema());
+  EXPECT_THROW(integrate::Simulation(cfg3, quiet()), ConfigError);
+  EXPECT_FALSE(fs::exists(dir));
+}
