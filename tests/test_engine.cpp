@@ -11,6 +11,7 @@
 
 #include "core/error.hpp"
 #include "integrate/simulation.hpp"
+#include "ics/problems.hpp"
 #include "io/snapshot.hpp"
 #include "support/engine_runs.hpp"
 #include "support/riemann_exact.hpp"
@@ -260,4 +261,49 @@ TEST(EngineErrors, BadConfigurationWritesNothing) {
                                   "bad3.toml", run_schema());
   EXPECT_THROW(integrate::Simulation(cfg3, quiet()), ConfigError);
   EXPECT_FALSE(fs::exists(dir));
+}
+
+namespace {
+// L1 error of v_phi against the stationary Gresho-Chan vortex, over the particles within r < 0.5.
+double gresho_l1(const Particles& p) {
+  double s = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < p.n_gas(); ++i) {
+    const double dx = p.x[i] - 0.5, dy = p.y[i] - 0.5, r = std::hypot(dx, dy);
+    if (r >= 0.5 || r == 0) continue;
+    const double vphi = (-dy * p.vx[i] + dx * p.vy[i]) / r;
+    s += std::abs(vphi - ics::gresho::v_phi(r));
+    ++n;
+  }
+  return s / static_cast<double>(n);
+}
+
+double run_gresho(const std::string& name, int res, const std::string& gradients, double t_end) {
+  auto cfg = testsupport::run_config(R"(
+[run]
+t_end = 1.0
+[ics]
+problem = "gresho"
+[output]
+dir = "x"
+[integrator]
+dt_max = 0.01
+)",
+                                     name, {"ics.resolution=" + std::to_string(res),
+                                            "hydro.gradients=" + gradients,
+                                            "run.t_end=" + std::to_string(t_end)});
+  integrate::Simulation sim(std::move(cfg), quiet());
+  sim.run();
+  return gresho_l1(sim.particles());
+}
+}  // namespace
+
+TEST(EngineGresho, IsphBeatsStandardSph) {
+  // The paper's claim (Sect. 2.2; Valdarnini 2016): integral gradients strongly reduce the
+  // zeroth-order errors that degrade subsonic flows.
+  const double e_isph = run_gresho("gresho_isph", 32, "integral", 1.0);
+  const double e_std = run_gresho("gresho_std", 32, "standard", 1.0);
+  std::printf("Gresho res 32 t=1: L1(v_phi) ISPH %.4f standard %.4f ratio %.2f\n", e_isph, e_std,
+              e_isph / e_std);
+  EXPECT_LT(e_isph, 0.7 * e_std);
 }

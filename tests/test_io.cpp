@@ -349,7 +349,7 @@ TEST(InitialConditionsReader, GoodFileAndOptions) {
   EXPECT_EQ(p.count[0], 8u);
   EXPECT_EQ(p.count[1], 5u);
   EXPECT_TRUE(ic.has_smoothing_length);
-  EXPECT_EQ(p.gas.h[0], 0.1);
+  EXPECT_EQ(p.gas.h[0], 0.05);  // SmoothingLength is the support radius 2h (GADGET convention)
   EXPECT_EQ(ic.internal_energy, std::vector<double>(8, 2.0));
   EXPECT_EQ(p.mass[0], 0.5);
   EXPECT_EQ(p.mass[8], 0.75);

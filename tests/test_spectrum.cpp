@@ -263,8 +263,8 @@ TEST(Grid, SmallSmoothingLengthsStillContribute) {
 // (normalised and standard forms) for tests/yt_grid_compare.py, which compares them with yt's SPH
 // deposit ds.arbitrary_grid(...)[('gas', 'density')].
 // yt (GADGET convention) reads SmoothingLength as the kernel SUPPORT radius and uses the cubic
-// spline 8/(pi H^3) f(r/H), which is M4 with h = H/2; ISPH's h has support zeta*h = 2h, so the
-// snapshot written for yt stores SmoothingLength = 2h.
+// spline 8/(pi H^3) f(r/H), which is M4 with h = H/2; ISPH's h has support zeta*h = 2h, and
+// snapshots store SmoothingLength = 2h for that reason.
 TEST(YtGridFixture, WriteSnapshotAndGrid) {
   const int n = 24, ng = 32;
   const double L = 1000;
@@ -315,8 +315,8 @@ TEST(YtGridFixture, WriteSnapshotAndGrid) {
     std::fclose(fp);
   }
 
+  // write_snapshot stores SmoothingLength = zeta h, the support radius that yt expects.
   Particles out = p;
-  for (double& h : out.gas.h) h *= kernels::M4::zeta;  // yt: SmoothingLength = support radius
   SnapshotMeta meta;
   meta.time = 1.0;
   meta.omega0 = 0.3;

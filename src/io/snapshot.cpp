@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <limits>
 #include <regex>
+#include <type_traits>
 #include <vector>
 
 #include "core/error.hpp"
@@ -37,7 +38,10 @@ struct FieldDef {
   Kind kind;
   Dims dims;
   void* (*column)(Particles&, int comp);  // the std::vector<T> of component `comp`
+  double scale = 1;  // stored = value * scale (exact powers of two only, so restarts stay exact)
 };
+
+constexpr double kSupportPerH = 2.0;  // zeta of the M4 and Wendland kernels (support 2h)
 
 #define COL(expr) [](Particles& p, int c) -> void* { (void)c; return &(expr); }
 
@@ -54,7 +58,9 @@ const std::vector<FieldDef>& field_table() {
       {"TiBegin", false, 1, Kind::I64, {}, COL(p.ti_begin)},
       {"TiEnd", false, 1, Kind::I64, {}, COL(p.ti_end)},
       {"Density", true, 1, Kind::F64, {-3, 1, 0, -3}, COL(p.gas.rho)},
-      {"SmoothingLength", true, 1, Kind::F64, {1, 0, 0, 1}, COL(p.gas.h)},
+      // GADGET convention (read so by yt): SmoothingLength is the kernel support radius
+      // zeta h = 2 h (all ISPH kernels have zeta = 2).
+      {"SmoothingLength", true, 1, Kind::F64, {1, 0, 0, 1}, COL(p.gas.h), kSupportPerH},
       {"Entropy", true, 1, Kind::F64, {0, 0, 0, 0, 1}, COL(p.gas.entropy)},
       {"ViscosityAlpha", true, 1, Kind::F64, {}, COL(p.gas.alpha)},
       {"VelocityDivergence", true, 1, Kind::F64, {-1, 0, 1, 0}, COL(p.gas.div_v)},
@@ -105,6 +111,9 @@ void write_field(const Group& g, const FieldDef& f, Particles& p, std::size_t of
     const auto& col = *static_cast<std::vector<T>*>(f.column(p, c));
     for (std::size_t i = 0; i < n; ++i) buf[i * f.ncomp + c] = col[off + i];
   }
+  if constexpr (std::is_floating_point_v<T>)
+    if (f.scale != 1)
+      for (auto& b : buf) b *= f.scale;
   g.write_dataset<T>(f.name, buf, f.ncomp);
   write_unit_attrs(g, f.name, f.dims, meta);
 }
@@ -115,6 +124,9 @@ void read_field(const Group& g, const FieldDef& f, Particles& p, std::size_t off
   for (int c = 0; c < f.ncomp; ++c) {
     auto& col = *static_cast<std::vector<T>*>(f.column(p, c));
     for (std::size_t i = 0; i < n; ++i) col[off + i] = buf[i * f.ncomp + c];
+    if constexpr (std::is_floating_point_v<T>)
+      if (f.scale != 1)
+        for (std::size_t i = 0; i < n; ++i) col[off + i] /= f.scale;
   }
 }
 
@@ -526,8 +538,9 @@ InitialConditions read_initial_conditions(const std::string& path, const ReadOpt
         }
         if (g.has("SmoothingLength")) {
           any_h = true;
+          // GADGET convention: the kernel support radius; our h is half of it (a first guess).
           const auto h = g.read_dataset<double>("SmoothingLength", n);
-          std::copy(h.begin(), h.end(), p.gas.h.begin() + go);
+          for (std::size_t i = 0; i < n; ++i) p.gas.h[go + i] = h[i] / kSupportPerH;
         } else {
           have_all_h = false;
         }
