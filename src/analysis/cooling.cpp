@@ -1,0 +1,129 @@
+#include "analysis/cooling.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "core/error.hpp"
+
+namespace isph::analysis {
+namespace {
+
+// Index k with x[k] <= v < x[k+1] (clamped to [0, n-2]).
+std::size_t bracket(const std::vector<double>& x, double v) {
+  const auto it = std::upper_bound(x.begin(), x.end(), v);
+  std::size_t k = it == x.begin() ? 0 : static_cast<std::size_t>(it - x.begin()) - 1;
+  return std::min(k, x.size() - 2);
+}
+
+double interp(const std::vector<double>& x, const std::vector<double>& y, double v) {
+  const std::size_t k = bracket(x, v);
+  const double t = (v - x[k]) / (x[k + 1] - x[k]);
+  return y[k] + t * (y[k + 1] - y[k]);
+}
+
+}  // namespace
+
+CieTable read_cie_table(const std::string& path, double fe_h) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot open cooling table");
+  CieTable t;
+  t.file = path;
+  t.fe_h = fe_h;
+  std::string line;
+  bool header = false;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (!header) {
+      if (line.rfind("log(T)", 0) == 0) header = true;
+      continue;
+    }
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::istringstream ss(line);
+    double v[12];
+    int n = 0;
+    while (n < 12 && ss >> v[n]) ++n;
+    if (n != 12)
+      throw InputError(path, "line " + std::to_string(lineno), "expected 12 numeric columns, read " + std::to_string(n));
+    if (!t.log_t.empty() && !(v[0] > t.log_t.back()))
+      throw InputError(path, "line " + std::to_string(lineno), "log(T) not increasing");
+    t.log_t.push_back(v[0]);
+    t.ne.push_back(v[1]);
+    t.nh.push_back(v[2]);
+    t.nt.push_back(v[3]);
+    t.log_lambda_net.push_back(v[4]);
+    t.log_lambda_norm.push_back(v[5]);
+    t.log_taucool.push_back(v[7]);
+  }
+  if (!header) throw InputError(path, "", "no 'log(T)' header line: not a Sutherland & Dopita .cie table");
+  if (t.log_t.size() < 2) throw InputError(path, "", "fewer than 2 table rows");
+  return t;
+}
+
+double CieTable::lambda_norm(double T) const {
+  if (!(T > 0)) return 0.0;
+  const double lt = std::log10(T);
+  if (lt < 4.0) return 0.0;  // no CIE cooling below 10^4 K
+  if (lt <= log_t.front()) return std::pow(10.0, log_lambda_norm.front());
+  if (lt >= log_t.back()) return std::pow(10.0, log_lambda_norm.back() + 0.5 * (lt - log_t.back()));
+  return std::pow(10.0, interp(log_t, log_lambda_norm, lt));
+}
+
+double CieTable::ne_over_nh(double T) const {
+  const double lt = std::clamp(std::log10(std::max(T, 1e-300)), log_t.front(), log_t.back());
+  std::vector<double> r(ne.size());
+  for (std::size_t i = 0; i < r.size(); ++i) r[i] = ne[i] / nh[i];
+  return interp(log_t, r, lt);
+}
+
+CoolingFunction::CoolingFunction(const std::string& dir, double z_solar) : z_solar_(z_solar) {
+  namespace fs = std::filesystem;
+  const std::string zero = (fs::path(dir) / "mzero.cie").string();
+  if (!fs::exists(zero))
+    throw InputError(zero, "", "missing primordial cooling table (Sutherland & Dopita 1993 mzero.cie)");
+  zero_ = read_cie_table(zero, -std::numeric_limits<double>::infinity());
+  const std::pair<const char*, double> files[] = {{"m-30.cie", -3.0}, {"m-20.cie", -2.0}, {"m-15.cie", -1.5},
+                                                  {"m-10.cie", -1.0}, {"m-05.cie", -0.5}, {"m-00.cie", 0.0},
+                                                  {"m+05.cie", 0.5}};
+  for (const auto& [name, feh] : files) {
+    const std::string f = (fs::path(dir) / name).string();
+    if (fs::exists(f)) metal_.push_back(read_cie_table(f, feh));
+  }
+}
+
+double CoolingFunction::lambda_norm(double T, double Z) const {
+  if (!(Z > 0) || metal_.empty()) return zero_.lambda_norm(T);
+  const double feh = std::log10(Z / z_solar_);
+  const CieTable& lo = metal_.front();
+  if (feh <= lo.fe_h) {  // linear in Z between primordial and the most metal-poor table
+    const double w = Z / (z_solar_ * std::pow(10.0, lo.fe_h));
+    return (1 - w) * zero_.lambda_norm(T) + w * lo.lambda_norm(T);
+  }
+  if (feh >= metal_.back().fe_h) return metal_.back().lambda_norm(T);
+  std::size_t k = 0;
+  while (k + 2 < metal_.size() && metal_[k + 1].fe_h <= feh) ++k;
+  const double l0 = metal_[k].lambda_norm(T), l1 = metal_[k + 1].lambda_norm(T);
+  if (!(l0 > 0) || !(l1 > 0)) return 0.0;
+  const double t = (feh - metal_[k].fe_h) / (metal_[k + 1].fe_h - metal_[k].fe_h);
+  return std::pow(10.0, (1 - t) * std::log10(l0) + t * std::log10(l1));
+}
+
+double CoolingFunction::electron_fraction(double T) const {
+  return zero_.ne_over_nh(T) / zero_.ne_over_nh(std::pow(10.0, zero_.log_t.back()));
+}
+
+std::string default_cooling_dir() {
+  if (const char* e = std::getenv("ISPH_COOLING_DIR")) return e;
+#ifdef ISPH_SOURCE_DIR
+  return std::string(ISPH_SOURCE_DIR) + "/../shared/data/cooling/sutherland-dopita-1993";
+#else
+  return "shared/data/cooling/sutherland-dopita-1993";
+#endif
+}
+
+}  // namespace isph::analysis

@@ -1,0 +1,59 @@
+#pragma once
+// Radiative cooling from the Sutherland & Dopita (1993) collisional-ionisation-equilibrium tables
+// (paper Sect. 2.4: Q_R = -Gamma_c(rho, T) / rho; Fig. 8: Gamma_c = n_e n_I Lambda(T)).
+//
+// Table files (<dir>/mzero.cie, m-30.cie ... m+05.cie; README.rst there): tab-separated rows
+//   log T | ne nH nt | log Lambda_net | log Lambda_norm | log U | log taucool | P12 | rho24 | Ci | mubar
+// with Lambda_norm = Lambda_net / (n_e n_t) in erg cm^3 s^-1 (n_t = total ion density) and
+// taucool = N_r U / Lambda_net = (3/2) k T / Lambda_norm, N_r = n_e n_t / (n_e + n_t). We use
+// Lambda_norm, so that
+//   Gamma_c = n_e n_t Lambda_norm(T, Z)  [erg cm^-3 s^-1],   t_cool = (3/2) (n_e + n_t) k T / Gamma_c.
+// Interpolation: linear in log Lambda_norm vs log T (0.05 dex grid). Below the first row
+// (10^4 K; 10^4.1 K for m+05) there is no CIE cooling: Lambda = 0 below 10^4 K, and the m+05
+// table is held at its first row between 10^4 and 10^4.1 K. Above 10^8.5 K: free-free,
+// Lambda ∝ T^(1/2) from the last row (the README's advice).
+// Metallicity: [Fe/H] = log10(Z / Z_sun) (Z mass fraction, Z_sun = 0.02 by default). Tables at
+// [Fe/H] = -3, -2, -1.5, -1, -0.5, 0, +0.5: log Lambda interpolated linearly in [Fe/H]; clamped
+// at +0.5; between Z = 0 (mzero) and [Fe/H] = -3 linear in Z of Lambda.
+#include <string>
+#include <vector>
+
+namespace isph::analysis {
+
+struct CieTable {
+  std::string file;
+  double fe_h = 0;                 // [Fe/H]; -infinity for mzero
+  std::vector<double> log_t;       // ascending
+  std::vector<double> ne, nh, nt;  // table number densities (cm^-3)
+  std::vector<double> log_lambda_net, log_lambda_norm, log_taucool;
+  // Lambda_norm(T) (erg cm^3 s^-1) with the conventions above.
+  double lambda_norm(double T) const;
+  // The table's electron-to-hydrogen ratio at T (clamped to the table range).
+  double ne_over_nh(double T) const;
+};
+
+// Reads one .cie file; throws isph::InputError (file, row, reason) on malformed rows.
+CieTable read_cie_table(const std::string& path, double fe_h);
+
+class CoolingFunction {
+ public:
+  // Reads mzero.cie and every m*.cie present in `dir` (mzero.cie is required).
+  explicit CoolingFunction(const std::string& dir, double z_solar = 0.02);
+  // Lambda_norm(T, Z) in erg cm^3 s^-1 (Z: metal mass fraction; 0 = primordial).
+  double lambda_norm(double T, double Z = 0) const;
+  // Ionisation: n_e / n_e(fully ionised) from the primordial table (1 above ~10^5 K).
+  double electron_fraction(double T) const;
+  const CieTable& primordial() const { return zero_; }
+  const std::vector<CieTable>& metal_tables() const { return metal_; }
+  double z_solar() const { return z_solar_; }
+
+ private:
+  CieTable zero_;
+  std::vector<CieTable> metal_;  // ascending [Fe/H]
+  double z_solar_;
+};
+
+// Path of the bundled tables: $ISPH_COOLING_DIR, else <source>/../shared/data/cooling/sutherland-dopita-1993.
+std::string default_cooling_dir();
+
+}  // namespace isph::analysis

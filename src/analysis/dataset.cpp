@@ -1,0 +1,516 @@
+#include "analysis/dataset.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <regex>
+
+#include "core/error.hpp"
+#include "io/hdf5.hpp"
+#include "io/snapshot.hpp"
+
+namespace isph::analysis {
+namespace {
+
+using h5::File;
+using h5::Group;
+
+constexpr double kSwiftSupportPerH = 1.825742;  // cubic spline H / h, Dehnen & Aly (2012)
+constexpr double kGadgetSupportPerH = 2.0;      // GADGET SmoothingLength = H = 2 h
+
+// Physical output dimensions: L, M, t exponents in cgs -> kpc, Msun, kpc/(km/s).
+double cgs_to_physical(double eL, double eM, double et) {
+  const double tu = cgs::kpc / cgs::km_s;
+  return 1.0 / (std::pow(cgs::kpc, eL) * std::pow(cgs::Msun, eM) * std::pow(tu, et));
+}
+
+struct FieldSpec {
+  const char* key;     // our field name (used by Dataset::file_name_of)
+  const char* gadget;  // dataset name in GADGET files
+  const char* swift;   // dataset name in SWIFT files
+  bool gas_only;
+  int ncomp;
+  double eL, eM, et;   // cgs dimensions
+  double a_gadget, h_gadget, a_swift;  // default comoving exponents
+};
+
+const std::array<FieldSpec, 7>& specs() {
+  static const std::array<FieldSpec, 7> s = {{
+      {"Coordinates", "Coordinates", "Coordinates", false, 3, 1, 0, 0, 1, -1, 1},
+      {"Velocities", "Velocities", "Velocities", false, 3, 1, 0, -1, 0.5, 0, 0},
+      {"Masses", "Masses", "Masses", false, 1, 0, 1, 0, 0, -1, 0},
+      {"Potential", "Potential", "Potentials", false, 1, 2, 0, -2, -1, 0, -1},
+      {"SmoothingLength", "SmoothingLength", "SmoothingLengths", true, 1, 1, 0, 0, 1, -1, 1},
+      {"Density", "Density", "Densities", true, 1, -3, 1, 0, -3, 2, -3},
+      {"InternalEnergy", "InternalEnergy", "InternalEnergies", true, 1, 2, 0, -2, 0, 0, -2},
+  }};
+  return s;
+}
+
+std::string type_group(int k) { return "PartType" + std::to_string(k); }
+
+std::vector<std::string> list_links(const Group& g) {
+  std::vector<std::string> out;
+  H5G_info_t info;
+  if (H5Gget_info(g.id(), &info) < 0) return out;
+  for (hsize_t i = 0; i < info.nlinks; ++i) {
+    const ssize_t len = H5Lget_name_by_idx(g.id(), ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
+    if (len <= 0) continue;
+    std::string name(static_cast<std::size_t>(len) + 1, '\0');
+    H5Lget_name_by_idx(g.id(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size(), H5P_DEFAULT);
+    name.resize(static_cast<std::size_t>(len));
+    out.push_back(name);
+  }
+  return out;
+}
+
+template <class T>
+T attr_or(const Group& g, const std::string& name, T fallback) {
+  return g.has_attr(name) ? g.read_attr<T>(name) : fallback;
+}
+
+std::array<uint64_t, kNumTypes> per_type_counts(const Group& h, const std::string& name) {
+  std::array<uint64_t, kNumTypes> out{};
+  if (!h.has_attr(name)) return out;
+  const auto v = h.read_attr_array<uint64_t>(name);
+  if (v.size() > kNumTypes) h.fail("attribute " + name, "more than 6 entries (one per particle type)");
+  std::copy(v.begin(), v.end(), out.begin());
+  return out;
+}
+
+// Files of a multi-file set name.N.hdf5 (any one given); a single file otherwise.
+std::vector<std::string> set_files(const std::string& path, int num_files) {
+  if (num_files <= 1) return {path};
+  static const std::regex re(R"(^(.*)\.([0-9]+)\.hdf5$)");
+  std::smatch m;
+  if (!std::regex_match(path, m, re))
+    throw InputError(path, "Header/NumFilesPerSnapshot",
+                     std::to_string(num_files) + " files per snapshot, but the name is not of the form name.N.hdf5");
+  std::vector<std::string> files;
+  for (int i = 0; i < num_files; ++i) {
+    std::string f = m[1].str() + "." + std::to_string(i) + ".hdf5";
+    if (!std::filesystem::exists(f))
+      throw InputError(f, "", "missing file " + std::to_string(i) + " of a " + std::to_string(num_files) + "-file snapshot");
+    files.push_back(std::move(f));
+  }
+  return files;
+}
+
+void check_finite_values(const std::string& file, const std::string& what, const std::vector<double>& v,
+                         int ncomp) {
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v[i]))
+      throw InputError(file, what, "particle " + std::to_string(i / ncomp) + " (in this file) has a non-finite value " +
+                                       std::to_string(v[i]));
+}
+
+// Cosmology and units of a GADGET-like or SWIFT file (read from the first file of a set).
+struct FileMeta {
+  bool swift = false;
+  std::array<uint64_t, kNumTypes> total{};
+  std::array<double, kNumTypes> mass_table{};
+  int num_files = 1;
+  double time = 0, a = 1, z = 0, h = 1;
+  bool has_h = false, comoving = false;
+  double om = 0, ol = 0, ob = 0;
+  std::vector<double> box{0.0};
+  double UL = 3.085678e21, UM = 1.989e43, Ut = 3.085678e16;  // cgs code units
+};
+
+FileMeta read_meta(const File& f, bool swift, const LoadOptions& opt) {
+  FileMeta m;
+  m.swift = swift;
+  const Group& r = f.root();
+  const Group hd = r.open_group("Header");
+  m.total = per_type_counts(hd, "NumPart_Total");
+  if (!hd.has_attr("NumPart_Total")) m.total = per_type_counts(hd, "NumPart_ThisFile");
+  const auto high = per_type_counts(hd, "NumPart_Total_HighWord");
+  for (int k = 0; k < kNumTypes; ++k) m.total[k] += high[k] << 32;
+  if (hd.has_attr("MassTable")) {
+    const auto mt = hd.read_attr_array<double>("MassTable");
+    std::copy_n(mt.begin(), std::min<std::size_t>(mt.size(), kNumTypes), m.mass_table.begin());
+  }
+  m.num_files = hd.has_attr("NumFilesPerSnapshot") ? hd.read_attr<int32_t>("NumFilesPerSnapshot") : 1;
+  m.time = attr_or<double>(hd, "Time", 0.0);
+  m.z = attr_or<double>(hd, "Redshift", 0.0);
+  if (hd.has_attr("BoxSize")) m.box = hd.read_attr_array<double>("BoxSize");
+  if (m.box.size() != 1 && m.box.size() != 3) hd.fail("attribute BoxSize", "expected a scalar or a 3-vector");
+  if (swift) {
+    const Group u = r.open_group("Units");
+    m.UL = u.read_attr<double>("Unit length in cgs (U_L)");
+    m.UM = u.read_attr<double>("Unit mass in cgs (U_M)");
+    m.Ut = u.read_attr<double>("Unit time in cgs (U_t)");
+    m.a = attr_or<double>(hd, "Scale-factor", 1.0);
+    if (r.has("Cosmology")) {
+      const Group c = r.open_group("Cosmology");
+      m.comoving = attr_or<int32_t>(c, "Cosmological run", 1) != 0;
+      m.om = attr_or<double>(c, "Omega_m", 0.0);
+      m.ol = attr_or<double>(c, "Omega_lambda", 0.0);
+      m.ob = attr_or<double>(c, "Omega_b", 0.0);
+      if (c.has_attr("h")) { m.h = c.read_attr<double>("h"); m.has_h = true; }
+      if (c.has_attr("Scale-factor")) m.a = c.read_attr<double>("Scale-factor");
+      if (c.has_attr("Redshift")) m.z = c.read_attr<double>("Redshift");
+    }
+    if (!m.comoving) m.a = 1;
+  } else {
+    // GADGET: cosmology in Parameters (GADGET-4) or the Header (GADGET-2 style HDF5).
+    m.om = attr_or<double>(hd, "Omega0", 0.0);
+    m.ol = attr_or<double>(hd, "OmegaLambda", 0.0);
+    if (hd.has_attr("HubbleParam")) { m.h = hd.read_attr<double>("HubbleParam"); m.has_h = true; }
+    bool comoving_known = false;
+    if (r.has("Parameters")) {
+      const Group p = r.open_group("Parameters");
+      m.om = attr_or<double>(p, "Omega0", m.om);
+      m.ol = attr_or<double>(p, "OmegaLambda", m.ol);
+      m.ob = attr_or<double>(p, "OmegaBaryon", 0.0);
+      if (p.has_attr("HubbleParam")) { m.h = p.read_attr<double>("HubbleParam"); m.has_h = true; }
+      if (p.has_attr("ComovingIntegrationOn")) {
+        m.comoving = p.read_attr<int32_t>("ComovingIntegrationOn") != 0;
+        comoving_known = true;
+      }
+      m.UL = attr_or<double>(p, "UnitLength_in_cm", m.UL);
+      m.UM = attr_or<double>(p, "UnitMass_in_g", m.UM);
+      const double UV = attr_or<double>(p, "UnitVelocity_in_cm_per_s", 1e5);
+      m.Ut = m.UL / UV;
+    }
+    if (!comoving_known) m.comoving = m.om > 0;  // GADGET-2 style: cosmological header
+    m.a = m.comoving ? m.time : 1.0;
+    if (m.comoving && !(m.a > 0))
+      throw InputError(f.root().file(), "Header/Time", "comoving run with scale factor a = " + std::to_string(m.a));
+    if (m.comoving && !hd.has_attr("Redshift")) m.z = 1.0 / m.a - 1.0;
+  }
+  if (opt.comoving) {
+    m.comoving = *opt.comoving;
+    if (!m.comoving) m.a = 1;
+  }
+  if (!m.comoving) m.z = 0;
+  return m;
+}
+
+// Multiplicative conversion of one dataset from the file to physical kpc/Msun/km/s.
+double conversion(const Group& g, const std::string& name, const FieldSpec& s, const FileMeta& m) {
+  const Group obj = g.open_object(name);
+  const double hh = m.comoving ? m.h : 1.0;
+  if (m.swift) {
+    const double eL = attr_or<double>(obj, "U_L exponent", s.eL);
+    const double eM = attr_or<double>(obj, "U_M exponent", s.eM);
+    const double et = attr_or<double>(obj, "U_t exponent", s.et);
+    const double ea = attr_or<double>(obj, "a-scale exponent", s.a_swift);
+    const double cgsf = std::pow(m.UL, eL) * std::pow(m.UM, eM) * std::pow(m.Ut, et);
+    return cgsf * std::pow(m.a, ea) * cgs_to_physical(s.eL, s.eM, s.et);
+  }
+  double to_cgs = std::pow(m.UL, s.eL) * std::pow(m.UM, s.eM) * std::pow(m.Ut, s.et);
+  if (obj.has_attr("to_cgs")) {
+    const double t = obj.read_attr<double>("to_cgs");
+    if (t > 0) to_cgs = t;
+  }
+  const double ea = attr_or<double>(obj, "a_scaling", s.a_gadget);
+  const double eh = attr_or<double>(obj, "h_scaling", s.h_gadget);
+  return to_cgs * std::pow(m.a, ea) * std::pow(hh, eh) * cgs_to_physical(s.eL, s.eM, s.et);
+}
+
+void finish_box_and_wrap(Dataset& d, const std::vector<double>& box_phys, const LoadOptions& opt) {
+  Particles& p = d.particles;
+  const Vec3 L = box_phys.size() == 3 ? Vec3{box_phys[0], box_phys[1], box_phys[2]}
+                                      : Vec3{box_phys[0], box_phys[0], box_phys[0]};
+  for (int c = 0; c < 3; ++c) {
+    p.box.periodic[c] = opt.periodic ? *opt.periodic : L[c] > 0;
+    p.box.length[c] = L[c] > 0 ? L[c] : 1.0;
+  }
+  if (!p.box.any_periodic()) {
+    // Open box: the bounding box of the particles (positions unchanged).
+    for (int c = 0; c < 3; ++c) {
+      const auto& v = c == 0 ? p.x : c == 1 ? p.y : p.z;
+      if (v.empty()) continue;
+      const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+      if (!(L[c] > 0)) p.box.length[c] = std::max(*hi - std::min(*lo, 0.0), 1e-300);
+    }
+    return;
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.x[i] = p.box.wrap(p.x[i], 0);
+    p.y[i] = p.box.wrap(p.y[i], 1);
+    p.z[i] = p.box.wrap(p.z[i], 2);
+  }
+}
+
+void fill_gas_derived(Dataset& d) {
+  Particles& p = d.particles;
+  const std::size_t ng = p.n_gas();
+  p.gas.vpx.assign(p.vx.begin(), p.vx.begin() + ng);
+  p.gas.vpy.assign(p.vy.begin(), p.vy.begin() + ng);
+  p.gas.vpz.assign(p.vz.begin(), p.vz.begin() + ng);
+  if (!d.internal_energy.empty() && d.has_density)
+    for (std::size_t i = 0; i < ng; ++i) {
+      const double rho = p.gas.rho[i];
+      p.gas.entropy[i] = rho > 0 ? (d.gamma - 1) * d.internal_energy[i] / std::pow(rho, d.gamma - 1) : 0.0;
+      p.gas.entropy_pred[i] = p.gas.entropy[i];
+    }
+}
+
+Dataset load_gadget_like(const std::string& path, bool swift, const LoadOptions& opt) {
+  FileMeta m;
+  std::vector<std::string> files;
+  Dataset d;
+  {
+    const File f = File::open_read(path);
+    m = read_meta(f, swift, opt);
+    files = set_files(path, m.num_files);
+    if (f.root().has("PartType0")) d.gas_datasets = list_links(f.root().open_group("PartType0"));
+  }
+  d.path = path;
+  d.format = swift ? "swift" : "gadget4";
+  d.units = physical_units();
+  d.cosmological = m.comoving;
+  d.time = m.time;
+  d.a = m.a;
+  d.redshift = m.z;
+  d.hubble = m.h;
+  d.has_hubble = m.has_h;
+  d.omega_m = m.om;
+  d.omega_lambda = m.ol;
+  d.omega_b = m.ob;
+  d.gamma = opt.gamma;
+  Particles& p = d.particles;
+  std::array<std::size_t, kNumTypes> counts{};
+  for (int k = 0; k < kNumTypes; ++k) counts[k] = m.total[k];
+  p.resize(counts);
+  p.time = m.time;
+
+  const double hh = m.comoving ? m.h : 1.0;
+  bool have_u = counts[0] > 0, have_rho = counts[0] > 0, have_h = counts[0] > 0, have_z = counts[0] > 0;
+  bool have_pot = p.size() > 0;
+  std::vector<double> u(counts[0], 0.0), metal(counts[0], 0.0);
+  std::array<std::size_t, kNumTypes> filled{};
+  bool ids_given = true;
+  for (const std::string& fname : files) {
+    const File f = File::open_read(fname);
+    const Group hd = f.root().open_group("Header");
+    const auto this_file = per_type_counts(hd, "NumPart_ThisFile");
+    for (int k = 0; k < kNumTypes; ++k) {
+      const std::size_t n = this_file[k];
+      if (n == 0) continue;
+      if (filled[k] + n > counts[k])
+        throw InputError(fname, "Header/NumPart_ThisFile", "type " + std::to_string(k) + " counts over the files exceed NumPart_Total");
+      const std::string gname = type_group(k);
+      if (!f.root().has(gname))
+        throw InputError(fname, gname, "missing group (NumPart_ThisFile[" + std::to_string(k) + "] = " + std::to_string(n) + ")");
+      const Group g = f.root().open_group(gname);
+      const std::size_t off = p.offset(k) + filled[k], go = filled[0];
+      for (const FieldSpec& s : specs()) {
+        if (s.gas_only && k != 0) continue;
+        const std::string name = swift ? s.swift : s.gadget;
+        const std::string key = s.key;
+        if (!g.has(name)) {
+          if (key == "Coordinates" || key == "Velocities")
+            throw InputError(fname, gname + "/" + name, "missing dataset (required)");
+          if (key == "Masses") {
+            if (!(m.mass_table[k] > 0))
+              throw InputError(fname, gname + "/Masses", "missing dataset and Header MassTable[" + std::to_string(k) + "] is 0");
+            // MassTable in code mass units (1e10 Msun/h for GADGET).
+            const double mass = m.mass_table[k] * m.UM / (swift ? 1.0 : hh) / cgs::Msun;
+            std::fill_n(p.mass.begin() + off, n, mass);
+          }
+          if (key == "Potential") have_pot = false;
+          if (key == "SmoothingLength") have_h = false;
+          if (key == "Density") have_rho = false;
+          if (key == "InternalEnergy") have_u = false;
+          continue;
+        }
+        std::vector<double> v = g.read_dataset<double>(name, n, s.ncomp);
+        if (opt.check_finite) check_finite_values(fname, gname + "/" + name, v, s.ncomp);
+        double c = conversion(g, name, s, m);
+        if (key == "SmoothingLength") c /= swift ? 2.0 / kSwiftSupportPerH : kGadgetSupportPerH;
+        for (double& x : v) x *= c;
+        if (key == "Coordinates" || key == "Velocities") {
+          auto& X = key == "Coordinates" ? p.x : p.vx;
+          auto& Y = key == "Coordinates" ? p.y : p.vy;
+          auto& Z = key == "Coordinates" ? p.z : p.vz;
+          for (std::size_t i = 0; i < n; ++i) {
+            X[off + i] = v[3 * i];
+            Y[off + i] = v[3 * i + 1];
+            Z[off + i] = v[3 * i + 2];
+          }
+        } else if (key == "Masses") {
+          std::copy(v.begin(), v.end(), p.mass.begin() + off);
+        } else if (key == "Potential") {
+          std::copy(v.begin(), v.end(), p.potential.begin() + off);
+        } else if (key == "SmoothingLength") {
+          std::copy(v.begin(), v.end(), p.gas.h.begin() + go);
+        } else if (key == "Density") {
+          std::copy(v.begin(), v.end(), p.gas.rho.begin() + go);
+        } else if (key == "InternalEnergy") {
+          std::copy(v.begin(), v.end(), u.begin() + go);
+        }
+      }
+      if (g.has("ParticleIDs")) {
+        const auto id = g.read_dataset<uint64_t>("ParticleIDs", n);
+        std::copy(id.begin(), id.end(), p.id.begin() + off);
+      } else {
+        ids_given = false;
+      }
+      if (k == 0) {
+        const char* zn = nullptr;
+        for (const char* cand : {"GFM_Metallicity", "Metallicity", "MetalMassFractions", "SmoothedMetalMassFractions"})
+          if (g.has(cand)) { zn = cand; break; }
+        if (zn) {
+          std::vector<double> z = g.read_dataset<double>(zn, n);
+          if (opt.check_finite) check_finite_values(fname, gname + "/" + zn, z, 1);
+          std::copy(z.begin(), z.end(), metal.begin() + go);
+        } else {
+          have_z = false;
+        }
+      }
+      filled[k] += n;
+    }
+  }
+  for (int k = 0; k < kNumTypes; ++k)
+    if (filled[k] != counts[k])
+      throw InputError(path, "Header/NumPart_Total", "type " + std::to_string(k) + ": NumPart_Total = " +
+                                                         std::to_string(counts[k]) + " but the file(s) hold " +
+                                                         std::to_string(filled[k]) + " particles");
+  if (!ids_given)
+    for (std::size_t i = 0; i < p.size(); ++i) p.id[i] = i + 1;
+  d.has_h = have_h;
+  d.has_density = have_rho;
+  d.has_potential = have_pot;
+  if (have_u) d.internal_energy = std::move(u);
+  if (have_z) d.metallicity = std::move(metal);
+  // Box: comoving code length -> physical kpc.
+  std::vector<double> box = m.box;
+  const double box_c = swift ? m.UL * m.a / cgs::kpc : m.UL * m.a / hh / cgs::kpc;
+  for (double& b : box) b *= box_c;
+  finish_box_and_wrap(d, box, opt);
+  fill_gas_derived(d);
+  return d;
+}
+
+Dataset load_isph(const std::string& path, const LoadOptions& opt) {
+  SnapshotMeta meta;
+  Dataset d;
+  d.particles = read_snapshot(path, &meta);
+  {
+    const File f = File::open_read(path);
+    if (f.root().has("PartType0")) d.gas_datasets = list_links(f.root().open_group("PartType0"));
+  }
+  d.path = path;
+  d.format = "isph";
+  d.gamma = meta.gamma;
+  d.time = meta.time;
+  d.cosmological = meta.comoving;
+  d.a = meta.comoving ? meta.time : 1.0;
+  d.redshift = meta.comoving ? meta.redshift : 0.0;
+  d.hubble = meta.hubble_param;
+  d.has_hubble = meta.units.name != "dimensionless";
+  d.omega_m = meta.omega0;
+  d.omega_lambda = meta.omega_lambda;
+  d.has_h = d.has_density = true;
+  d.has_potential = true;
+  Particles& p = d.particles;
+  const std::size_t ng = p.n_gas();
+  // u from the entropy A in code units, before any conversion: u = A rho^(gamma-1) / (gamma-1).
+  d.internal_energy.resize(ng);
+  for (std::size_t i = 0; i < ng; ++i)
+    d.internal_energy[i] = p.gas.entropy[i] * std::pow(p.gas.rho[i], d.gamma - 1) / (d.gamma - 1);
+  if (meta.units.name == "dimensionless") {
+    d.dimensionless = true;
+    d.units = UnitSystem::dimensionless();
+  } else {
+    d.units = physical_units();
+    const double a = d.a;
+    const double L = meta.units.length_cm / cgs::kpc * a;
+    const double M = meta.units.mass_g / cgs::Msun;
+    const double V = meta.units.velocity_cm_s / cgs::km_s * (meta.comoving ? std::sqrt(a) : 1.0);
+    const double U = std::pow(meta.units.velocity_cm_s / cgs::km_s, 2);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      p.x[i] *= L; p.y[i] *= L; p.z[i] *= L;
+      p.vx[i] *= V; p.vy[i] *= V; p.vz[i] *= V;
+      p.mass[i] *= M;
+      p.softening[i] *= L;
+      p.potential[i] *= U / a;
+    }
+    for (std::size_t i = 0; i < ng; ++i) {
+      p.gas.h[i] *= L;
+      p.gas.rho[i] *= M / (L * L * L);
+      d.internal_energy[i] *= U;
+    }
+    p.box.length *= L;
+  }
+  (void)opt;
+  fill_gas_derived(d);
+  return d;
+}
+
+}  // namespace
+
+UnitSystem physical_units() {
+  UnitSystem u;
+  u.name = "physical";
+  u.length_cm = cgs::kpc;
+  u.mass_g = cgs::Msun;
+  u.velocity_cm_s = cgs::km_s;
+  u.hubble = 1;
+  u.G = cgs::G * u.mass_g / (u.length_cm * u.velocity_cm_s * u.velocity_cm_s);
+  return u;
+}
+
+std::string detect_format(const std::string& path) {
+  const File f = File::open_read(path);
+  const Group& r = f.root();
+  if (r.has("ISPH")) return "isph";
+  if (!r.has("Header")) throw InputError(path, "Header", "missing group: not a GADGET/SWIFT/ISPH snapshot");
+  if (r.has("Units")) {
+    const Group u = r.open_group("Units");
+    if (u.has_attr("Unit length in cgs (U_L)")) return "swift";
+  }
+  return "gadget4";
+}
+
+Dataset load_dataset(const std::string& path, const LoadOptions& opt) {
+  h5::silence_errors();
+  const std::string fmt = detect_format(path);
+  if (fmt == "isph") return load_isph(path, opt);
+  return load_gadget_like(path, fmt == "swift", opt);
+}
+
+std::string Dataset::file_name_of(const std::string& field) const {
+  if (format == "swift")
+    for (const FieldSpec& s : specs())
+      if (field == s.key) return s.swift;
+  return field;
+}
+
+void Dataset::require(bool present, const std::string& field, const std::string& purpose,
+                      const std::string& supplied_by) const {
+  if (present) return;
+  std::string have;
+  for (const std::string& s : gas_datasets) have += (have.empty() ? "" : ", ") + s;
+  std::string msg = path + ": PartType0/" + file_name_of(field) + " is required for " + purpose +
+                    "; the snapshot has only " + (have.empty() ? std::string("no gas datasets") : have);
+  if (!supplied_by.empty()) msg += " (" + supplied_by + ")";
+  throw Error(msg);
+}
+
+double hubble_e(const Dataset& d) {
+  if (d.omega_m + d.omega_lambda <= 0) {
+    if (d.redshift != 0)
+      throw Error(d.path + ": E(z) needs Omega_m and Omega_Lambda, which the snapshot does not give (z = " +
+                  std::to_string(d.redshift) + ")");
+    return 1.0;
+  }
+  const double zp = 1 + d.redshift;
+  return std::sqrt(d.omega_m * zp * zp * zp + d.omega_lambda);
+}
+
+double critical_density(const Dataset& d) {
+  if (d.dimensionless)
+    throw Error(d.path + ": rho_c(z) is undefined in dimensionless (G = 1) units; give r200 explicitly");
+  if (!d.has_hubble || !(d.hubble > 0))
+    throw Error(d.path + ": rho_c(z) needs the Hubble parameter h, which the snapshot does not give");
+  const double H = 0.1 * d.hubble * hubble_e(d);  // km/s/kpc
+  return 3 * H * H / (8 * std::numbers::pi * d.units.G);
+}
+
+}  // namespace isph::analysis
