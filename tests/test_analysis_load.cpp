@@ -19,6 +19,7 @@
 #include "analysis/derived_fields.hpp"
 #include "core/error.hpp"
 #include "io/hdf5.hpp"
+#include "io/snapshot.hpp"
 
 using namespace isph;
 using namespace isph::analysis;
@@ -617,6 +618,121 @@ TEST(DerivedFields, DivCurlLinearFieldExact) {
   std::printf("linear field: %zu/%zu particles without fallback, max |error| of div/curl = %.3g\n", checked, N, err);
   EXPECT_EQ(checked, N);
   EXPECT_LT(err, 1e-9);
+}
+
+}  // namespace
+
+namespace {
+
+// Multi-file GADGET set name.0.hdf5, name.1.hdf5 (MassTable masses, no Masses dataset).
+TEST(GadgetLoad, MultiFileSet) {
+  const fs::path dir = tmpdir();
+  const std::size_t n0 = 5, n1 = 7;
+  for (int fi = 0; fi < 2; ++fi) {
+    h5::File f = h5::File::create((dir / ("multi." + std::to_string(fi) + ".hdf5")).string());
+    const h5::Group hd = f.root().create_group("Header");
+    const std::size_t n = fi == 0 ? n0 : n1;
+    const std::vector<uint32_t> tf = {0, uint32_t(n), 0, 0, 0, 0}, tot = {0, uint32_t(n0 + n1), 0, 0, 0, 0};
+    hd.write_attr_array<uint32_t>("NumPart_ThisFile", tf);
+    hd.write_attr_array<uint32_t>("NumPart_Total", tot);
+    const std::vector<double> mt = {0, 2.0, 0, 0, 0, 0};
+    hd.write_attr_array<double>("MassTable", mt);
+    hd.write_attr<double>("Time", 0.5);
+    hd.write_attr<double>("Redshift", 1.0);
+    hd.write_attr<double>("BoxSize", 1000.0);
+    hd.write_attr<int32_t>("NumFilesPerSnapshot", 2);
+    hd.write_attr<double>("Omega0", 0.3);
+    hd.write_attr<double>("OmegaLambda", 0.7);
+    hd.write_attr<double>("HubbleParam", 0.5);
+    const h5::Group g = f.root().create_group("PartType1");
+    std::vector<double> x(3 * n), v(3 * n, 4.0);
+    std::vector<uint64_t> id(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      x[3 * i] = x[3 * i + 1] = x[3 * i + 2] = 10.0 * double(i + fi * n0);
+      id[i] = i + fi * n0;
+    }
+    g.write_dataset<double>("Coordinates", x, 3);
+    g.write_dataset<double>("Velocities", v, 3);
+    g.write_dataset<uint64_t>("ParticleIDs", id);
+    f.close();
+  }
+  // GADGET-2 style header (no Parameters): comoving from Omega0 > 0; defaults kpc/h, 1e10 Msun/h.
+  const Dataset d = load_dataset((dir / "multi.1.hdf5").string());
+  ASSERT_EQ(d.particles.count[1], n0 + n1);
+  EXPECT_TRUE(d.cosmological);
+  const double UL = 3.085678e21 / cgs::kpc, UM = 1.989e43 / cgs::Msun;
+  for (std::size_t i = 0; i < n0 + n1; ++i) {
+    EXPECT_EQ(d.particles.id[i], i);
+    EXPECT_NEAR(d.particles.x[i], 10.0 * double(i) * UL * 0.5 / 0.5, 1e-9);
+    EXPECT_NEAR(d.particles.vz[i], 4.0 * std::sqrt(0.5), 1e-12);
+    EXPECT_NEAR(d.particles.mass[i], 2.0 * UM / 0.5, 1e-3);
+  }
+  EXPECT_NEAR(d.particles.box.length.x, 1000.0 * UL, 1e-9);
+}
+
+// Potential-minimum centre where a Potential is stored.
+TEST(ClusterFrame, PotentialMinimum) {
+  double r200 = 0;
+  const Vec3 centre{3000, 4200, 5500};
+  Dataset d = nfw_dataset(1e15, 5, centre, 50000, &r200);
+  d.has_potential = true;
+  std::size_t imin = 0;
+  for (std::size_t i = 0; i < d.particles.size(); ++i) {
+    const double r = norm(d.particles.pos(i) - Vec3{3010, 4190, 5505});
+    d.particles.potential[i] = -1.0 / (r + 1.0);
+    if (d.particles.potential[i] < d.particles.potential[imin]) imin = i;
+  }
+  FrameOptions o;
+  o.method = CentreMethod::Potential;
+  const ClusterFrame f = find_cluster_frame(d, o);
+  EXPECT_DOUBLE_EQ(f.centre.x, d.particles.x[imin]);
+  EXPECT_NEAR(f.r200 / r200, 1.0, 0.03);
+  d.has_potential = false;
+  EXPECT_NE(error_of([&] { find_cluster_frame(d, o); }).find("Potential dataset"), std::string::npos);
+}
+
+}  // namespace
+
+namespace {
+
+// Our own snapshots: dimensionless stays dimensionless; "gadget" units convert (non-comoving).
+TEST(IsphLoad, DimensionlessAndGadgetUnits) {
+  Particles p;
+  p.resize({8, 0, 0, 0, 0, 0});
+  p.box.length = {1, 1, 1};
+  p.box.periodic = {true, true, true};
+  for (std::size_t i = 0; i < 8; ++i) {
+    p.x[i] = 0.25 + 0.5 * double(i & 1);
+    p.y[i] = 0.25 + 0.5 * double((i >> 1) & 1);
+    p.z[i] = 0.25 + 0.5 * double((i >> 2) & 1);
+    p.vx[i] = 0.1 * double(i);
+    p.mass[i] = 0.125;
+    p.id[i] = i + 1;
+    p.gas.h[i] = 0.3;
+    p.gas.rho[i] = 2.0;
+    p.gas.entropy[i] = 1.5;
+    p.gas.entropy_pred[i] = 1.5;
+    p.gas.omega[i] = 1.0;
+  }
+  const std::string path = (tmpdir() / "isph.hdf5").string();
+  write_snapshot(path, p, SnapshotMeta{});
+  const Dataset d = load_dataset(path);
+  EXPECT_EQ(d.format, "isph");
+  EXPECT_TRUE(d.dimensionless);
+  EXPECT_NEAR(d.internal_energy[3], 1.5 * std::pow(2.0, 2.0 / 3.0) / (2.0 / 3.0), 1e-12);
+  EXPECT_NE(error_of([&] { temperature(d); }).find("dimensionless"), std::string::npos);
+  SnapshotMeta m;
+  m.units = UnitSystem::gadget(0.7);
+  m.hubble_param = 0.7;
+  write_snapshot(path, p, m);
+  const Dataset g = load_dataset(path);
+  EXPECT_FALSE(g.dimensionless);
+  EXPECT_NEAR(g.particles.x[1], 0.75 / 0.7, 1e-12);          // kpc/h -> kpc
+  EXPECT_NEAR(g.particles.mass[1] / (0.125e10 / 0.7), 1.0, 1e-12);  // 1e10 Msun/h -> Msun
+  EXPECT_NEAR(g.particles.gas.h[1], 0.3 / 0.7, 1e-12);
+  EXPECT_NEAR(g.particles.vx[2], 0.2, 1e-12);
+  EXPECT_NEAR(g.particles.box.length.x, 1 / 0.7, 1e-12);
+  EXPECT_GT(temperature(g)[0], 0);
 }
 
 }  // namespace
