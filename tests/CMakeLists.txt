@@ -44,4 +44,6 @@ add_test(NAME yt_grid_compare
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/yt_grid_compare.py
           ${PROJECT_BINARY_DIR}/yt_grid_snapshot.hdf5 ${PROJECT_BINARY_DIR}/yt_grid_ 32)
 set_tests_properties(yt_grid_compare PROPERTIES FIXTURES_REQUIRED yt_grid_snapshot TIMEOUT 600)
+isph_test(test_shocks LIBS isph_lib)
+isph_test(test_profiles LIBS isph_analysis)
 isph_test(test_analysis_load LIBS isph_analysis)
