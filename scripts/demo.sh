@@ -1,5 +1,8 @@
 #!/usr/bin/env bash
-# The default main job (README): until the analysis demo exists, the Sedov blast.
+# The default main job (README): the Sedov-Taylor blast with ISPH, then its measured shock
+# radius against the Sedov-Taylor value.
 set -euo pipefail
 BUILD=${1:-build}
-"$BUILD/isph" run examples/sedov.toml --set output.dir=out/demo-sedov
+OUT=out/demo-sedov
+"$BUILD/isph" run examples/sedov.toml --set output.dir=$OUT --set output.log_interval=100 --set ics.resolution=48
+/usr/bin/python3 scripts/sedov_report.py $OUT

@@ -47,4 +47,5 @@ set_tests_properties(yt_grid_compare PROPERTIES FIXTURES_REQUIRED yt_grid_snapsh
 isph_test(test_shocks LIBS isph_lib)
 isph_test(test_profiles LIBS isph_analysis)
 isph_test(test_analysis_load LIBS isph_analysis)
+isph_test(validate_engine LIBS isph_integrate)
 isph_test(test_cluster_ics LIBS isph_lib)

@@ -257,8 +257,13 @@ TEST(HydroForces, ZerothOrderErrorUniformPressure) {
 
 // Random velocities, entropies and alphas, everything on and all particles active:
 // total momentum is conserved to rounding and the energy budget of one force evaluation closes.
+// Total energy: with u = A rho^(gamma-1)/(gamma-1) and rho from the summation (1),
+// du_i/dt = rho^(gamma-1)/(gamma-1) dA_i/dt + (P_i/(Omega_i rho_i^2)) sum_j m_j v_ij . grad W_ij(h_i).
+// Standard SPH conserves sum m (v.a + du/dt) exactly; ISPH does so only with
+// hydro.isph_energy_correction (the entropy rate absorbs the difference between the work of
+// A_ij in eq. (13) and of grad W_ij); eq. (21) as printed leaves an O(A - grad W) error.
 TEST(HydroForces, MomentumAndEnergyConservation) {
-  for (int s = 0; s < 2; ++s) {
+  for (int s = 0; s < 3; ++s) {
     Particles p = make_lattice(10, true, 0.35, 21);
     std::mt19937_64 rng(99);
     std::uniform_real_distribution<double> U(0, 1);
@@ -269,8 +274,9 @@ TEST(HydroForces, MomentumAndEnergyConservation) {
       p.gas.entropy_pred[i] = 0.5 + U(rng);
       p.gas.alpha[i] = 0.1 + 1.4 * U(rng);
     }
-    const GradientScheme sch = s == 0 ? GradientScheme::Integral : GradientScheme::Standard;
+    const GradientScheme sch = s == 1 ? GradientScheme::Standard : GradientScheme::Integral;
     HydroParams hp = base_params(sch);
+    hp.isph_energy_correction = s != 2;
     HydroStats st;
     auto nl = prepare(p, hp, st);
     const auto act = all_gas(p);
@@ -285,8 +291,8 @@ TEST(HydroForces, MomentumAndEnergyConservation) {
       const double va = p.gas.vpx[i] * p.ax[i] + p.gas.vpy[i] * p.ay[i] + p.gas.vpz[i] * p.az[i];
       ekin += m * va;
       ekin_abs += std::abs(m * va);
-      // du/dt = rho^(gamma-1)/(gamma-1) dA/dt (eq. 21) plus the adiabatic part
-      // (P_i / (Omega_i rho_i^2)) sum_j m_j v_ij . A_ij(h_i), the work term paired with eq. (13).
+      // du/dt = rho^(gamma-1)/(gamma-1) dA/dt (eq. 21) plus the adiabatic part implied by the
+      // summation density, (P_i / (Omega_i rho_i^2)) sum_j m_j v_ij . grad W_ij(h_i).
       const double rho = p.gas.rho[i];
       eth += m * std::pow(rho, kGamma - 1) / (kGamma - 1) * p.gas.dentropy_dt[i];
       cond += m * p.gas.du_dt_cond[i];
@@ -297,10 +303,8 @@ TEST(HydroForces, MomentumAndEnergyConservation) {
         const Vec3 d = p.box.separation(p.pos(j), p.pos(i));
         const double r = norm(d), rinv = r > 0 ? 1 / r : 0;
         const auto& c = p.gas.c;
-        const auto A = sch == GradientScheme::Integral
-            ? gradients::Integral::A<kernels::M4>(c[0][i], c[1][i], c[2][i], c[3][i], c[4][i], c[5][i],
-                                                  p.gas.isph_fallback[i], d.x, d.y, d.z, r, rinv, hinv)
-            : gradients::Standard::A<kernels::M4>(0, 0, 0, 0, 0, 0, 0, d.x, d.y, d.z, r, rinv, hinv);
+        (void)c;
+        const auto A = gradients::Standard::A<kernels::M4>(0, 0, 0, 0, 0, 0, 0, d.x, d.y, d.z, r, rinv, hinv);
         w += p.mass[j] * ((p.gas.vpx[i] - p.gas.vpx[j]) * A.x + (p.gas.vpy[i] - p.gas.vpy[j]) * A.y +
                           (p.gas.vpz[i] - p.gas.vpz[j]) * A.z);
       }
@@ -310,10 +314,12 @@ TEST(HydroForces, MomentumAndEnergyConservation) {
     const double eerr = std::abs(ekin + eth) / ekin_abs;
     std::printf("%s: |sum m a|/sum m|a| = %.2e  |dE/dt|/sum|m v.a| = %.2e  sum m du_AC / sum|.| = %.2e"
                 "  fallbacks %zu\n",
-                s == 0 ? "ISPH" : "standard", perr, eerr, std::abs(cond) / cond_abs,
+                s == 0 ? "ISPH" : (s == 1 ? "standard" : "ISPH, eq. (21) uncorrected"), perr, eerr,
+                std::abs(cond) / cond_abs,
                 st.isph_fallbacks);
     EXPECT_LT(perr, 1e-13);
-    EXPECT_LT(eerr, 1e-10);
+    if (s == 2) EXPECT_GT(eerr, 1e-3);  // the inconsistency the correction removes
+    else EXPECT_LT(eerr, 1e-10);
     EXPECT_LT(std::abs(cond) / cond_abs, 1e-12);
   }
 }

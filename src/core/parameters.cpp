@@ -98,6 +98,9 @@ Schema build() {
   s.add(ranged(def("hydro.courant", T::Float, 0.3, "Courant factor: dt = C h / v_sig"), 0.0, 1.0, true));
   s.add(ranged(def("hydro.isph_condition_max", T::Float, 1e8,
                    "largest condition number of the rescaled tau matrix before falling back to the kernel gradient"), 1.0, {}));
+  s.add(def("hydro.isph_energy_correction", T::Bool, true,
+            "ISPH: entropy rate made consistent with the work of the ISPH pressure force, so that "
+            "total energy is conserved (false: eq. 21 exactly as printed)"));
   s.add(ranged(def("hydro.min_entropy", T::Float, 0.0, "floor on A (0: none)"), 0.0, {}));
 
   // [integrator]

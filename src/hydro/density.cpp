@@ -121,10 +121,7 @@ void density_loop(Particles& p, const NeighbourQuery& query, std::span<const uin
   const detail::GasView v(p);
   const detail::Wrap wrap(p.box);
   const std::size_t ng = p.n_gas();
-  double h_hi = hp.h_max;
-  for (int d = 0; d < 3; ++d)  // minimum image needs zeta h < L/2 (with the query margin)
-    if (p.box.periodic[d])
-      h_hi = std::min(h_hi, 0.5 * p.box.length[d] / (K::zeta * hp.query_margin) * 0.999);
+  const double h_hi = max_smoothing_length(p.box, hp);
   const double h_lo = std::max(hp.h_min, 0.0) > 0 ? hp.h_min : std::numeric_limits<double>::min();
   // First guess for h <= 0: uniform density over the box, eq. (2).
   double mtot = 0;
@@ -186,6 +183,14 @@ void compute_density(Particles& p, const NeighbourQuery& query, std::span<const 
   kernels::with_kernel(hp.kernel, [&](auto k) {
     density_loop<decltype(k)>(p, query, active, hp, stats);
   });
+}
+
+double max_smoothing_length(const Box& box, const HydroParams& hp) {
+  const double zeta = kernels::with_kernel(hp.kernel, [](auto k) { return decltype(k)::zeta; });
+  double h_hi = hp.h_max;
+  for (int d = 0; d < 3; ++d)  // minimum image needs zeta h < L/2 (with the query margin)
+    if (box.periodic[d]) h_hi = std::min(h_hi, 0.5 * box.length[d] / (zeta * hp.query_margin) * 0.999);
+  return h_hi;
 }
 
 }  // namespace isph::hydro

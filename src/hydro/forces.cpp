@@ -19,12 +19,14 @@ struct ForceOut {
   double du_ac;  // eq. (22)
   double v_sig;  // max_j v_ij^AV, eq. (19)
   double R;      // CD10: sum_j sign(theta_j) m_j W_ij(h_i)
+  double w_corr; // sum_j m_j v_ij . (A_ij(h_i) - grad_i W_ij(h_i)) (ISPH energy consistency)
 };
 
 struct ForceConsts {
   double balsara_w;  // 1: f_ij = (f_i + f_j)/2; 0: f_ij = 1
   double alpha_c;    // alpha^C of eq. (22), 0 when conduction is off
   double gm1_inv;    // 1 / (gamma - 1)
+  bool energy_corr;  // hydro.isph_energy_correction
 };
 
 // All pair terms use Delta = r_j - r_i, A_i = A_ij(h_i), A_j = A~_ij(h_j) and
@@ -44,8 +46,10 @@ inline void force_kernel(std::size_t i, std::span<const uint32_t> nbrs, const de
   const double bw = fc.balsara_w, ac = fc.alpha_c, gm1_inv = fc.gm1_inv;
   const uint32_t* nb = nbrs.data();
   const std::size_t n = nbrs.size();
-  double ax = 0, ay = 0, az = 0, qav = 0, duac = 0, vsig = 0, R = 0;
-#pragma omp simd reduction(+ : ax, ay, az, qav, duac, R) reduction(max : vsig)
+  double ax = 0, ay = 0, az = 0, qav = 0, duac = 0, vsig = 0, R = 0, wc = 0;
+  constexpr bool kCorr = S::needs_matrix;
+  const bool corr = kCorr && fc.energy_corr;
+#pragma omp simd reduction(+ : ax, ay, az, qav, duac, R, wc) reduction(max : vsig)
   for (std::size_t k = 0; k < n; ++k) {
     const uint32_t j = nb[k];
     double dx = v.x[j] - xi, dy = v.y[j] - yi, dz = v.z[j] - zi;
@@ -79,8 +83,15 @@ inline void force_kernel(std::size_t i, std::span<const uint32_t> nbrs, const de
     vsig = std::max(vsig, vs);
     const double sgn = double(v.div_v[j] > 0) - double(v.div_v[j] < 0);
     R += sgn * mj * gradients::w_of<K>(r, hinv_i);
+    if constexpr (kCorr) {
+      // v_ij . grad_i W_ij(h_i) = W'(r) (v_ij . r_ij) / r: the rate the summation density (1)
+      // implies; the ISPH momentum equation does work with A_ij instead.
+      const double dw = gradients::dwdr_of<K>(r, hinv_i);
+      const double d = (vijx * Ai.x + vijy * Ai.y + vijz * Ai.z) - dw * vr * rinv;
+      wc += corr ? mj * d : 0.0;
+    }
   }
-  out = {ax, ay, az, qav, duac, vsig, R};
+  out = {ax, ay, az, qav, duac, vsig, R, wc};
 }
 
 template <class K, class S>
@@ -89,7 +100,7 @@ void force_loop(Particles& p, const tree::NeighbourList& nl, std::span<const uin
   const detail::GasView v(p);
   const detail::Wrap wrap(p.box);
   const ForceConsts fc{hp.balsara ? 1.0 : 0.0, hp.conduction ? hp.conduction_alpha : 0.0,
-                       1.0 / (hp.gamma - 1.0)};
+                       1.0 / (hp.gamma - 1.0), hp.isph_energy_correction};
   auto& g = p.gas;
   const double gamma = hp.gamma;
   const std::ptrdiff_t na = static_cast<std::ptrdiff_t>(active.size());
@@ -106,7 +117,13 @@ void force_loop(Particles& p, const tree::NeighbourList& nl, std::span<const uin
     p.az[i] = o.az;
     const double rho = g.rho[i];
     g.du_dt_cond[i] = o.du_ac;
-    g.dentropy_dt[i] = (gamma - 1.0) / std::pow(rho, gamma - 1.0) * (o.q_av + o.du_ac);  // eq. (21)
+    // eq. (21). With hydro.isph_energy_correction the entropy also receives the difference between
+    // the work of the ISPH pressure force, P/(Omega rho^2) sum m v_ij . A_ij (the energy equation
+    // of Garcia-Senz et al. 2012), and the adiabatic rate implied by the summation density,
+    // P/(Omega rho^2) sum m v_ij . grad W_ij: total energy is then conserved as in standard SPH.
+    // The term vanishes where A_ij = grad W_ij (the continuum limit, and the standard scheme).
+    const double pi_i = g.pressure[i] / (g.omega[i] * rho * rho);
+    g.dentropy_dt[i] = (gamma - 1.0) / std::pow(rho, gamma - 1.0) * (o.q_av + o.du_ac + pi_i * o.w_corr);
     g.v_sig[i] = o.v_sig;
     // CD10 eq. (18): xi = |2(1-R)^4 theta|^2 / (|2(1-R)^4 theta|^2 + tr(S S^T)); the shear norm
     // was left in alpha_loc by compute_gradients.

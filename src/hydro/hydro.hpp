@@ -73,6 +73,11 @@ void compute_forces(Particles& p, const tree::NeighbourList& nl, std::span<const
 void update_viscosity(Particles& p, std::span<const uint32_t> active,
                       std::span<const double> dt_active, const HydroParams& hp);
 
+// Largest h the neighbour searches allow: hp.h_max, and zeta h (with the query margin) below half
+// of every periodic box length (minimum image). Particles that need more are clamped there and
+// counted in HydroStats::h_limited.
+double max_smoothing_length(const Box& box, const HydroParams& hp);
+
 // courant * h_i / v_sig,i (v_sig = 0: 2 c_i instead; both 0: +infinity).
 double hydro_timestep(const Particles& p, std::size_t i, const HydroParams& hp);
 // sum_i m_i A_i rho_i^(gamma-1) / (gamma-1) with A = entropy_pred.

@@ -29,6 +29,7 @@ HydroParams HydroParams::from_config(const Config& cfg) {
   p.courant = cfg.get_float("hydro.courant");
   p.isph_condition_max = cfg.get_float("hydro.isph_condition_max");
   p.min_entropy = cfg.get_float("hydro.min_entropy");
+  p.isph_energy_correction = cfg.get_bool("hydro.isph_energy_correction");
   return p;
 }
 

@@ -30,6 +30,7 @@ struct HydroParams {
   double courant = 0.3;
   double isph_condition_max = 1e8;   // largest cond(tau / h^2) accepted, else kernel gradient
   double min_entropy = 0.0;          // floor on A (applied by the integrator)
+  bool isph_energy_correction = true;  // entropy rate consistent with the ISPH work (forces.cpp)
   // Not in the configuration: solver controls.
   DensitySolver density_solver = DensitySolver::Newton;
   int newton_max_iter = 20;          // then bisection on the bracket

@@ -439,6 +439,7 @@ int64_t Simulation::drift_to_next() {
   const std::size_t ng = p_.n_gas();
   auto& g = p_.gas;
   const double gamma = hp_.gamma;
+  const double h_max = hydro::max_smoothing_length(p_.box, hp_);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < p_.size(); ++i) {
     p_.x[i] = p_.box.wrap(p_.x[i] + p_.vx[i] * dt, 0);
@@ -453,7 +454,7 @@ int64_t Simulation::drift_to_next() {
     g.entropy_pred[i] = g.entropy[i] + g.dentropy_dt[i] * tm;
     // Density and h follow the continuity equation until recomputed: d ln rho/dt = -div v.
     g.rho[i] *= std::exp(-g.div_v[i] * dt);
-    g.h[i] *= std::exp(g.div_v[i] * dt / 3.0);
+    g.h[i] = std::min(h_max, g.h[i] * std::exp(g.div_v[i] * dt / 3.0));
     g.pressure[i] = g.entropy_pred[i] * std::pow(g.rho[i], gamma);
     g.sound_speed[i] = std::sqrt(gamma * g.pressure[i] / g.rho[i]);
   }
@@ -590,6 +591,12 @@ int64_t Simulation::run() {
     close_kick(active_all);
     ++step_;
     ++steps_here;
+    if (hstats_.h_limited > h_limited_logged_) {
+      spdlog::warn("{} smoothing lengths so far were clamped at the largest h the periodic box "
+                   "allows ({:.4g}): the box is too small for the kernel there",
+                   hstats_.h_limited, hydro::max_smoothing_length(p_.box, hp_));
+      h_limited_logged_ = hstats_.h_limited * 2;
+    }
     if (hstats_.isph_fallbacks > isph_fallbacks_logged_) {
       spdlog::warn("ISPH: {} ill-conditioned tau matrices so far fell back to kernel gradients",
                    hstats_.isph_fallbacks);
