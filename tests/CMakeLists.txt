@@ -49,3 +49,7 @@ isph_test(test_profiles LIBS isph_analysis)
 isph_test(test_analysis_load LIBS isph_analysis)
 isph_test(validate_engine LIBS isph_integrate)
 isph_test(test_cluster_ics LIBS isph_lib)
+# `isph analyze` / `isph ics cluster` end to end (GADGET-4 snapshot and a small cluster run).
+add_test(NAME test_cli_analyze
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_analyze.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_cli_analyze PROPERTIES TIMEOUT 600)
