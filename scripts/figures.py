@@ -2,6 +2,12 @@
 """Figures of an `isph analyze cluster --out DIR` run, in the style of Valdarnini (2019).
 
 Usage:  scripts/figures.py DIR            (PNGs go to DIR/figures/)
+        scripts/figures.py --equilibrium SNAP_T0 SNAP_T1 OUTDIR
+            hydrostatic-equilibrium check of an unstirred idealised-cluster run (ISPH snapshots
+            in a static NFW potential): shell-mean SPH density at t1 vs t0 inside r500 and the
+            mass-weighted radial velocity rms inside r500 in units of sigma200; writes
+            OUTDIR/equilibrium.png, prints PASS/FAIL (|drho/rho| < 10% in every shell,
+            v_r,rms < 0.05 sigma200) and exits 1 on FAIL.
 
 Reads whatever the analysis produced (each figure is skipped when its inputs are absent):
   spectra.png          E(k), E_s, E_c of v and of delta v, and Psi(k) = E_c / E     (Figs. 2-3)
@@ -126,6 +132,7 @@ def fig_filters(d, out):
     ax.set_title(title_of(prov), fontsize=8)
     axd.set_xlabel("r / r200")
     axd.set_ylabel("dv / sigma200 (small-scale velocity)")
+    axd.set_ylim(bottom=1e-3)  # isolated edge particles have dv = 0 for fixed-H filters
     axd.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
@@ -242,7 +249,88 @@ def fig_shocks(d, out):
     return out
 
 
+def read_isph_snapshot(path):
+    """Gas positions (code units), velocities, masses, SPH densities, time and the NFW potential."""
+    import h5py
+    import tomllib
+    with h5py.File(path, "r") as f:
+        g = f["PartType0"]
+        x, v, m, rho = g["Coordinates"][:], g["Velocities"][:], g["Masses"][:], g["Density"][:]
+        t = float(f["Header"].attrs["Time"])
+        G = float(f["ISPH"].attrs["unit_G"])
+        txt = f["Parameters"].attrs["used_parameters_toml"]
+    par = tomllib.loads(txt.decode() if isinstance(txt, bytes) else txt)
+    pot = par.get("potential", {})
+    if pot.get("type") != "nfw":
+        raise SystemExit(f"{path}: not a run in a static NFW potential (potential.type = {pot.get('type')})")
+    return x, v, m, rho, t, G, pot
+
+
+def nfw_radii(G, pot):
+    """r200, r500, sigma200 of the potential (code units, H0 = 0.1 km/s per kpc/h)."""
+    rho_c = 3 * 0.1 ** 2 / (8 * np.pi * G)
+    M200, c, rs = pot["mass"], pot["concentration"], pot["scale"]
+    mu = lambda x: np.log1p(x) - x / (1 + x)  # noqa: E731
+    M = lambda r: M200 * mu(r / rs) / mu(c)  # noqa: E731
+    r200 = rs * c
+    lo, hi = 1e-3 * r200, r200
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        if M(mid) / (4 / 3 * np.pi * mid ** 3) > 500 * rho_c:
+            lo = mid
+        else:
+            hi = mid
+    return r200, 0.5 * (lo + hi), np.sqrt(G * M200 / r200)
+
+
+def equilibrium(s0, s1, outdir):
+    x0, v0, m0, d0, t0, G, pot = read_isph_snapshot(s0)
+    x1, v1, m1, d1, t1, _, _ = read_isph_snapshot(s1)
+    cen = np.array(pot.get("center", [0, 0, 0]), dtype=float)
+    r200, r500, s200 = nfw_radii(G, pot)
+    edges = np.logspace(np.log10(0.05 * r200), np.log10(r500), 9)
+    r0 = np.linalg.norm(x0 - cen, axis=1)
+    r1 = np.linalg.norm(x1 - cen, axis=1)
+    # Shell means of the SPH densities (the ICs put whole Fibonacci shells at one radius, so a
+    # mass histogram at t0 would be quantised by the shells; the SPH density is smooth).
+    def shell_mean(r, rho):
+        s_ = np.histogram(r, edges, weights=rho)[0]
+        n_ = np.histogram(r, edges)[0]
+        return s_ / np.maximum(n_, 1)
+    rho0 = shell_mean(r0, d0)
+    rho1 = shell_mean(r1, d1)
+    dev = np.abs(rho1 / rho0 - 1)
+    inside = (r1 < r500) & (r1 > 0)
+    vr = np.einsum("ij,ij->i", v1[inside], (x1[inside] - cen)) / r1[inside]
+    vr_rms = np.sqrt(np.sum(m1[inside] * vr ** 2) / np.sum(m1[inside])) / s200
+    os.makedirs(outdir, exist_ok=True)
+    fig, (ax, axr) = plt.subplots(2, 1, figsize=(6, 6), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    rc = np.sqrt(edges[1:] * edges[:-1]) / r200
+    ax.loglog(rc, rho0, "k-o", ms=3, label=f"t = {t0:g}")
+    ax.loglog(rc, rho1, "C3--s", ms=3, label=f"t = {t1:g} (no stirring)")
+    ax.set_ylabel("shell mean SPH gas density [code units]")
+    ax.legend(fontsize=8)
+    ax.set_title(f"hydrostatic equilibrium: v_r,rms(<r500) = {vr_rms:.4f} sigma200, "
+                 f"max |drho/rho| = {dev.max():.3f}", fontsize=8)
+    axr.semilogx(rc, rho1 / rho0 - 1, "C3-o", ms=3)
+    axr.axhspan(-0.1, 0.1, color="gray", alpha=0.2)
+    axr.set_xlabel("r / r200 (inside r500)")
+    axr.set_ylabel("rho(t1)/rho(t0) - 1")
+    fig.tight_layout()
+    out = os.path.join(outdir, "equilibrium.png")
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    ok = dev.max() < 0.10 and vr_rms < 0.05
+    print(f"equilibrium check ({s0} -> {s1}, t = {t0:g} -> {t1:g}): max |drho/rho| inside r500 = {dev.max():.4f} "
+          f"(< 0.10), v_r,rms inside r500 = {vr_rms:.4f} sigma200 (< 0.05; stirring 0.25): "
+          f"{'PASS' if ok else 'FAIL'}")
+    print("wrote", out)
+    return 0 if ok else 1
+
+
 def main(argv):
+    if len(argv) == 5 and argv[1] == "--equilibrium":
+        return equilibrium(argv[2], argv[3], argv[4])
     if len(argv) != 2 or not os.path.isdir(argv[1]):
         sys.stderr.write("usage: scripts/figures.py DIR   (DIR written by `isph analyze cluster --out DIR`)\n")
         return 2
