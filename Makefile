@@ -3,7 +3,7 @@ BUILD   ?= build
 JOBS    ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: deps configure build demo test validate bench clean
+.PHONY: deps configure build demo demo-sedov test validate bench clean
 
 deps:
 	@bash scripts/install_deps.sh
@@ -17,6 +17,9 @@ build: configure
 # The default main job: see README.
 demo: build
 	@bash scripts/demo.sh $(BUILD)
+
+demo-sedov: build
+	@bash scripts/demo_sedov.sh $(BUILD)
 
 test: build
 	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS) -LE validate

@@ -95,12 +95,18 @@ InitialConditions shock_tube(const RH& s) {
   return ic;
 }
 
+std::vector<std::string> extra_overrides() {
+  std::vector<std::string> o;
+  if (const char* e = std::getenv("ISPH_TEST_SET")) o.push_back(e);
+  return o;
+}
+
 Config tube_config(const std::string& name, double t_end) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", t_end);
   return testsupport::run_config("[run]\nt_end = " + std::string(buf) +
                                      "\n[output]\ndir = \"x\"\n[integrator]\ndt_max = 0.01\n",
-                                 name);
+                                 name, extra_overrides());
 }
 
 struct MachStats {

@@ -3,6 +3,7 @@
 #include <omp.h>
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -335,10 +336,12 @@ void Simulation::assign_time_steps(std::span<const uint32_t> active_all, bool in
     new_bin[k] = b;
   }
   if (too_small) {
-    throw Error("time step of particle " + std::to_string(p_.id[bad.load()]) + " (dt = " +
-                std::to_string(particle_timestep(bad.load())) + ") is below dt_max / 2^max_bins = " +
-                std::to_string(timeline_.dt_of(1)) + " at t = " + std::to_string(time()) +
-                "; increase integrator.max_bins or check the initial conditions");
+    const std::size_t b = bad.load();
+    throw Error(fmt::format("time step of particle {} (ID {}, dt = {:.3e}, h = {:.3e}, v_sig = {:.3e}) "
+                            "is below dt_max / 2^max_bins = {:.3e} at t = {:.6g}; increase "
+                            "integrator.max_bins or check the initial conditions",
+                            b, p_.id[b], particle_timestep(b), b < p_.n_gas() ? p_.gas.h[b] : 0.0,
+                            b < p_.n_gas() ? p_.gas.v_sig[b] : 0.0, timeline_.dt_of(1), time()));
   }
   if (ip_.limiter && !initial && !nl_owner_.empty()) {
     // Active gas: no more than limiter_bins coarser than any neighbour's current bin.
@@ -526,6 +529,7 @@ void Simulation::write_snapshot(int index) {
   SnapshotMeta meta;
   meta.time = time();
   meta.units = units_;
+  meta.hubble_param = units_.hubble;
   meta.used_parameters = cfg_.to_toml();
   meta.step = step_;
   meta.ti_current = ti_current_;

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Benchmarks (docs/BENCHMARKS.md): per-particle costs measured in one run each.
+set -euo pipefail
+BUILD=${1:-build}
+echo "== Sedov full steps (ISPH and standard, 1 and 2 threads)"
+"$BUILD/bench/bench_sedov_step" 96 4
+for b in bench_tree bench_hydro bench_analysis_spectrum bench_filters; do
+  [ -x "$BUILD/bench/$b" ] && { echo "== $b"; "$BUILD/bench/$b" --benchmark_min_time=0.2 || true; }
+done
