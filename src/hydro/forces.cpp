@@ -7,6 +7,7 @@
 
 #include "hydro/gradients/integral.hpp"
 #include "hydro/gradients/standard.hpp"
+#include "hydro/dispatch.hpp"
 #include "hydro/hydro.hpp"
 #include "hydro/soa_view.hpp"
 
@@ -141,16 +142,8 @@ void compute_forces(Particles& p, const tree::NeighbourList& nl, std::span<const
                     const HydroParams& hp, HydroStats& stats) {
   if (nl.size() != active.size())
     throw std::invalid_argument("compute_forces: one neighbour list per active particle");
-  kernels::with_kernel(hp.kernel, [&](auto k) {
-    using K = decltype(k);
-    switch (hp.gradients) {
-      case GradientScheme::Integral:
-        force_loop<K, gradients::Integral>(p, nl, active, hp, stats);
-        break;
-      case GradientScheme::Standard:
-        force_loop<K, gradients::Standard>(p, nl, active, hp, stats);
-        break;
-    }
+  with_kernel_and_scheme(hp, [&](auto k, auto s) {
+    force_loop<decltype(k), decltype(s)>(p, nl, active, hp, stats);
   });
 }
 

@@ -5,6 +5,7 @@
 
 #include "hydro/gradients/integral.hpp"
 #include "hydro/gradients/standard.hpp"
+#include "hydro/dispatch.hpp"
 #include "hydro/hydro.hpp"
 #include "hydro/soa_view.hpp"
 
@@ -153,16 +154,8 @@ void compute_gradients(Particles& p, const tree::NeighbourList& nl,
                        HydroStats& stats) {
   if (nl.size() != active.size())
     throw std::invalid_argument("compute_gradients: one neighbour list per active particle");
-  kernels::with_kernel(hp.kernel, [&](auto k) {
-    using K = decltype(k);
-    switch (hp.gradients) {
-      case GradientScheme::Integral:
-        gradient_loop<K, gradients::Integral>(p, nl, active, hp, stats);
-        break;
-      case GradientScheme::Standard:
-        gradient_loop<K, gradients::Standard>(p, nl, active, hp, stats);
-        break;
-    }
+  with_kernel_and_scheme(hp, [&](auto k, auto s) {
+    gradient_loop<decltype(k), decltype(s)>(p, nl, active, hp, stats);
   });
 }
 
