@@ -53,3 +53,4 @@ isph_test(test_cluster_ics LIBS isph_lib)
 add_test(NAME test_cli_analyze
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_analyze.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_cli_analyze PROPERTIES TIMEOUT 600)
+isph_test(test_potentials LIBS isph_integrate)
