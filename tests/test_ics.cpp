@@ -11,6 +11,7 @@
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "ics/arrangement.hpp"
+#include "ics/cluster.hpp"
 #include "ics/problems.hpp"
 
 using namespace isph;
@@ -336,6 +337,10 @@ TEST(Ics, ExamplesValidate) {
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     if (e.path().extension() != ".toml") continue;
     SCOPED_TRACE(e.path().string());
+    if (e.path().stem().string().ends_with("_ics")) {  // parameters of `isph ics cluster`
+      EXPECT_NO_THROW(Config::load_file(e.path().string(), cluster_ics_schema()));
+      continue;
+    }
     const Config cfg = Config::load_file(e.path().string(), run_schema(),
                                          {"ics.resolution=8", "ics.glass_iterations=5"});
     if (!cfg.has("ics.problem")) continue;
