@@ -54,3 +54,10 @@ add_test(NAME test_cli_analyze
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_analyze.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_cli_analyze PROPERTIES TIMEOUT 600)
 isph_test(test_potentials LIBS isph_integrate)
+# `isph run` output (a rectangular periodic Sod tube) loads in yt.
+add_test(NAME yt_run_sod COMMAND isph run ${PROJECT_SOURCE_DIR}/examples/sod.toml --quiet
+  --set ics.resolution=16 --set run.t_end=0.02 --set output.dir=${PROJECT_BINARY_DIR}/yt_run_sod)
+set_tests_properties(yt_run_sod PROPERTIES FIXTURES_SETUP yt_run)
+add_test(NAME yt_load_run_sod
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/yt_load_run.py ${PROJECT_BINARY_DIR}/yt_run_sod/snapshot_000.hdf5)
+set_tests_properties(yt_load_run_sod PROPERTIES FIXTURES_REQUIRED yt_run TIMEOUT 600)

@@ -226,7 +226,9 @@ TEST(Snapshot, RoundTripAllTypesRectangularBoxBitExact) {
   EXPECT_EQ(h.read_attr_array<uint64_t>("NumPart_ThisFile"), (std::vector<uint64_t>{50, 40, 10, 0, 7, 0}));
   EXPECT_EQ(h.read_attr_array<uint32_t>("NumPart_Total_HighWord"), std::vector<uint32_t>(6, 0));
   EXPECT_EQ(h.read_attr_array<double>("MassTable"), std::vector<double>(6, 0.0));
-  EXPECT_EQ(h.read_attr_array<double>("BoxSize"), (std::vector<double>{2.0, 1.0, 0.5}));
+  // yt needs a scalar BoxSize; the exact rectangular (partly periodic) box is in BoxSize_xyz.
+  EXPECT_EQ(h.read_attr<double>("BoxSize"), 2.0);
+  EXPECT_EQ(h.read_attr_array<double>("BoxSize_xyz"), (std::vector<double>{2.0, 0.0, 0.5}));  // y open
   EXPECT_EQ(h.read_attr<double>("Time"), 0.5);
   EXPECT_EQ(h.read_attr<int32_t>("NumFilesPerSnapshot"), 1);
   EXPECT_EQ(h.read_attr<int32_t>("Flag_DoublePrecision"), 1);

@@ -135,7 +135,9 @@ FileMeta read_meta(const File& f, bool swift, const LoadOptions& opt) {
   m.num_files = hd.has_attr("NumFilesPerSnapshot") ? hd.read_attr<int32_t>("NumFilesPerSnapshot") : 1;
   m.time = attr_or<double>(hd, "Time", 0.0);
   m.z = attr_or<double>(hd, "Redshift", 0.0);
-  if (hd.has_attr("BoxSize")) m.box = hd.read_attr_array<double>("BoxSize");
+  // Our snapshots give rectangular / partly periodic boxes exactly in BoxSize_xyz.
+  if (hd.has_attr("BoxSize_xyz")) m.box = hd.read_attr_array<double>("BoxSize_xyz");
+  else if (hd.has_attr("BoxSize")) m.box = hd.read_attr_array<double>("BoxSize");
   if (m.box.size() != 1 && m.box.size() != 3) hd.fail("attribute BoxSize", "expected a scalar or a 3-vector");
   if (swift) {
     const Group u = r.open_group("Units");

@@ -179,8 +179,8 @@ Header read_header(const File& f) {
   hd.mass_table = per_type<double>(h, "MassTable", false);
   hd.time = h.has_attr("Time") ? h.read_attr<double>("Time") : 0.0;
   hd.redshift = h.has_attr("Redshift") ? h.read_attr<double>("Redshift") : 0.0;
-  if (h.has_attr("BoxSize")) {
-    hd.box_size = h.read_attr_array<double>("BoxSize");
+  if (h.has_attr("BoxSize_xyz") || h.has_attr("BoxSize")) {
+    hd.box_size = h.read_attr_array<double>(h.has_attr("BoxSize_xyz") ? "BoxSize_xyz" : "BoxSize");
     if (hd.box_size.size() != 1 && hd.box_size.size() != 3)
       h.fail("attribute BoxSize", "expected a scalar or a 3-vector");
     for (double b : hd.box_size)
@@ -309,14 +309,20 @@ void write_snapshot(const std::string& path, const Particles& pc, const Snapshot
     h.write_attr_array<double>("MassTable", zerosd);
     h.write_attr<double>("Time", meta.time);
     h.write_attr<double>("Redshift", meta.redshift);
+    // BoxSize is a scalar, as GADGET-4 writes it and yt requires (yt 4.1.4 fails on a
+    // 3-vector): the largest periodic side. Rectangular or partly periodic boxes are given
+    // exactly by BoxSize_xyz (side per dimension, 0 where open), which our readers prefer.
     const Box& b = p.box;
-    if (!b.any_periodic()) h.write_attr<double>("BoxSize", 0.0);
-    else if (b.length[0] == b.length[1] && b.length[1] == b.length[2])
-      h.write_attr<double>("BoxSize", b.length[0]);
-    else {
-      const std::array<double, 3> l{b.length[0], b.length[1], b.length[2]};
-      h.write_attr_array<double>("BoxSize", l);
+    double bmax = 0;
+    std::array<double, 3> lxyz{};
+    for (int c = 0; c < 3; ++c) {
+      lxyz[c] = b.periodic[c] ? b.length[c] : 0.0;
+      bmax = std::max(bmax, lxyz[c]);
     }
+    h.write_attr<double>("BoxSize", bmax);
+    const bool cubic = b.periodic[0] && b.periodic[1] && b.periodic[2] && b.length[0] == b.length[1] &&
+                       b.length[1] == b.length[2];
+    if (!cubic && b.any_periodic()) h.write_attr_array<double>("BoxSize_xyz", lxyz);
     h.write_attr<int32_t>("NumFilesPerSnapshot", 1);
     h.write_attr<double>("Omega0", meta.omega0);
     h.write_attr<double>("OmegaLambda", meta.omega_lambda);
