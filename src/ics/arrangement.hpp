@@ -8,8 +8,8 @@
 // smaller relaxed glass tile whose counts divide the block's counts, so that the result is still
 // seamless across the periodic boundaries and the particle count stays exact.
 //
-// Neighbour search here is a cell-linked list local to arrangement.cpp (the octree of
-// src/tree was not yet implemented when this was written).
+// Neighbour searches use the octree of src/tree, and densities the hydro's own solver
+// (hydro::compute_density), so glass quality is measured as the simulation sees it.
 #include <array>
 #include <cstddef>
 #include <cstdint>
