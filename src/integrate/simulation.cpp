@@ -343,10 +343,12 @@ void Simulation::assign_time_steps(std::span<const uint32_t> active_all, bool in
                             b, p_.id[b], particle_timestep(b), b < p_.n_gas() ? p_.gas.h[b] : 0.0,
                             b < p_.n_gas() ? p_.gas.v_sig[b] : 0.0, timeline_.dt_of(1), time()));
   }
+  // List index of each active gas particle in the neighbour lists of the last force step.
+  std::vector<int> pos_in_list;
   if (ip_.limiter && !initial && !nl_owner_.empty()) {
-    // Active gas: no more than limiter_bins coarser than any neighbour's current bin.
-    std::vector<int> pos_in_list(ng, -1);
+    pos_in_list.assign(ng, -1);
     for (std::size_t k = 0; k < nl_owner_.size(); ++k) pos_in_list[nl_owner_[k]] = static_cast<int>(k);
+    // Active gas: no more than limiter_bins coarser than any neighbour's current bin.
 #pragma omp parallel for schedule(static)
     for (std::size_t k = 0; k < n; ++k) {
       const uint32_t i = active_all[k];
@@ -363,7 +365,6 @@ void Simulation::assign_time_steps(std::span<const uint32_t> active_all, bool in
   }
   if (initial && ip_.limiter && ng > 0) {
     // At the start every particle is active: relax the bins over neighbours until consistent.
-    std::vector<double> r(ng);
     for (int pass = 0; pass < 64; ++pass) {
       bool changed = false;
       for (std::size_t k = 0; k < n; ++k) p_.time_bin[active_all[k]] = static_cast<int8_t>(new_bin[k]);
@@ -391,8 +392,6 @@ void Simulation::assign_time_steps(std::span<const uint32_t> active_all, bool in
     // step is too long for an active particle's new step ends early, at the next boundary of
     // the allowed bin, and its opening half-kick is corrected to the shortened step.
     std::vector<int> need(ng, -1);
-    std::vector<int> pos_in_list(ng, -1);
-    for (std::size_t k = 0; k < nl_owner_.size(); ++k) pos_in_list[nl_owner_[k]] = static_cast<int>(k);
     for (std::size_t k = 0; k < n; ++k) {
       const uint32_t i = active_all[k];
       if (i >= ng || pos_in_list[i] < 0) continue;
