@@ -2,6 +2,8 @@
 // Parseval normalisation, and the Gaussian random field generator.
 #include <gtest/gtest.h>
 
+#include "support/lattice.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -23,24 +25,8 @@ constexpr double kPi = std::numbers::pi;
 // n^3 lattice particles on the nodes i/n of the unit periodic box, rho = 1, h = eta (m/rho)^(1/3)
 // with N_nn = 32 = 4 pi (2 eta)^3 / 3 (eq. 2).
 Particles lattice(int n) {
-  Particles p;
-  const std::size_t N = std::size_t(n) * n * n;
-  p.resize({N, 0, 0, 0, 0, 0});
-  p.box.length = {1, 1, 1};
-  p.box.periodic = {true, true, true};
-  const double eta = std::cbrt(3.0 * 32 / (4 * kPi)) / 2.0;
-  std::size_t q = 0;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k, ++q) {
-        p.x[q] = double(i) / n;
-        p.y[q] = double(j) / n;
-        p.z[q] = double(k) / n;
-        p.mass[q] = 1.0 / double(N);
-        p.gas.rho[q] = 1.0;
-        p.gas.h[q] = eta / n;
-      }
-  return p;
+  const double eta = std::cbrt(3.0 * 32 / (4 * kPi)) / 2.0;  // h for N_nn = 32, eq. (2)
+  return testsupport::unit_lattice(n, true, eta / n);
 }
 
 GridParams unit_grid(int ng) {

@@ -1,6 +1,8 @@
 // Second-order velocity structure functions (paper eq. 28).
 #include <gtest/gtest.h>
 
+#include "support/lattice.hpp"
+
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -17,25 +19,7 @@ using namespace isph::analysis;
 namespace {
 constexpr double kPi = std::numbers::pi;
 
-Particles lattice(int n, bool periodic) {
-  Particles p;
-  const std::size_t N = std::size_t(n) * n * n;
-  p.resize({N, 0, 0, 0, 0, 0});
-  p.box.length = {1, 1, 1};
-  p.box.periodic = {periodic, periodic, periodic};
-  std::size_t q = 0;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k, ++q) {
-        p.x[q] = double(i) / n;
-        p.y[q] = double(j) / n;
-        p.z[q] = double(k) / n;
-        p.mass[q] = 1.0 / double(N);
-        p.gas.rho[q] = 1.0;
-        p.gas.h[q] = 1.0 / n;
-      }
-  return p;
-}
+Particles lattice(int n, bool periodic) { return testsupport::unit_lattice(n, periodic, 1.0 / n); }
 
 tree::Octree make_tree(const Particles& p) {
   tree::Octree t;
