@@ -2,7 +2,7 @@
 # The default main job (README): an idealized galaxy cluster — gas in hydrostatic equilibrium
 # in a static NFW potential, stirred by a Gaussian random velocity field on top of a slow
 # rotation — evolved with ISPH, then the whole turbulence analysis and the figures.
-# About 9 minutes on a 2-core machine; the size is set in examples/cluster_demo_ics.toml.
+# 3.5 minutes on the 2-core machine (80k gas particles); the size is set in examples/cluster_demo_ics.toml.
 set -euo pipefail
 BUILD=${1:-build}
 OUT=out/cluster_demo
