@@ -192,13 +192,12 @@ TEST(ShockFinder, RankineHugoniotHelper) {
 
 TEST(ShockFinder, Mach1p5) { expect_mach(1.5, "shock_m1p5"); }
 TEST(ShockFinder, Mach3) { expect_mach(3.0, "shock_m3"); }
-// DISABLED (open issue): the Mach 10 engine run of this periodic tube does not finish. Where the
-// streams diverge (x = 0, periodic) a near-vacuum forms; there h reaches the periodic limit
-// (now clamped, with a warning) and, with hydro.isph_energy_correction, the entropy of a few
-// particles runs away (v_sig ~ 1e11, time steps below dt_max / 2^max_bins); without the
-// correction the run does not blow up but needs more than 5 minutes. The finder itself is not
-// reached; run with --gtest_also_run_disabled_tests once the set-up (e.g. a reflecting wall
-// instead of diverging streams) or the engine is fixed.
+// DISABLED (open issue): with the safeguard on the ISPH energy correction (forces.cpp) the
+// Mach 10 run of this periodic tube now finishes (162 s on 2 cores: too slow for the suite, as
+// the near-vacuum where the post-shock streams diverge at x = 0 forces tiny steps), but the
+// finder recovers a median M = 1.33 at the fronts instead of 10 (80 detections). Whether the
+// engine's Mach 10 front or the finder (A1-A10 at strong shocks) is at fault is open. Run with
+// --gtest_also_run_disabled_tests.
 TEST(ShockFinder, DISABLED_Mach10) { expect_mach(10.0, "shock_m10"); }
 
 // Bulk motions (the point of eq. A8): a uniform boost of the whole flow leaves the upstream-frame

@@ -21,6 +21,7 @@ struct ForceOut {
   double v_sig;  // max_j v_ij^AV, eq. (19)
   double R;      // CD10: sum_j sign(theta_j) m_j W_ij(h_i)
   double w_corr; // sum_j m_j v_ij . (A_ij(h_i) - grad_i W_ij(h_i)) (ISPH energy consistency)
+  double w_abs;  // sum_j m_j |v_ij . grad_i W_ij(h_i)| (scale of the adiabatic rate)
 };
 
 struct ForceConsts {
@@ -47,10 +48,10 @@ inline void force_kernel(std::size_t i, std::span<const uint32_t> nbrs, const de
   const double bw = fc.balsara_w, ac = fc.alpha_c, gm1_inv = fc.gm1_inv;
   const uint32_t* nb = nbrs.data();
   const std::size_t n = nbrs.size();
-  double ax = 0, ay = 0, az = 0, qav = 0, duac = 0, vsig = 0, R = 0, wc = 0;
+  double ax = 0, ay = 0, az = 0, qav = 0, duac = 0, vsig = 0, R = 0, wc = 0, wa = 0;
   constexpr bool kCorr = S::needs_matrix;
   const bool corr = kCorr && fc.energy_corr;
-#pragma omp simd reduction(+ : ax, ay, az, qav, duac, R, wc) reduction(max : vsig)
+#pragma omp simd reduction(+ : ax, ay, az, qav, duac, R, wc, wa) reduction(max : vsig)
   for (std::size_t k = 0; k < n; ++k) {
     const uint32_t j = nb[k];
     double dx = v.x[j] - xi, dy = v.y[j] - yi, dz = v.z[j] - zi;
@@ -88,11 +89,13 @@ inline void force_kernel(std::size_t i, std::span<const uint32_t> nbrs, const de
       // v_ij . grad_i W_ij(h_i) = W'(r) (v_ij . r_ij) / r: the rate the summation density (1)
       // implies; the ISPH momentum equation does work with A_ij instead.
       const double dw = gradients::dwdr_of<K>(r, hinv_i);
-      const double d = (vijx * Ai.x + vijy * Ai.y + vijz * Ai.z) - dw * vr * rinv;
+      const double sw = dw * vr * rinv;
+      const double d = (vijx * Ai.x + vijy * Ai.y + vijz * Ai.z) - sw;
       wc += corr ? mj * d : 0.0;
+      wa += corr ? mj * std::abs(sw) : 0.0;
     }
   }
-  out = {ax, ay, az, qav, duac, vsig, R, wc};
+  out = {ax, ay, az, qav, duac, vsig, R, wc, wa};
 }
 
 template <class K, class S>
@@ -123,8 +126,12 @@ void force_loop(Particles& p, const tree::NeighbourList& nl, std::span<const uin
     // of Garcia-Senz et al. 2012), and the adiabatic rate implied by the summation density,
     // P/(Omega rho^2) sum m v_ij . grad W_ij: total energy is then conserved as in standard SPH.
     // The term vanishes where A_ij = grad W_ij (the continuum limit, and the standard scheme).
+    // Safeguard: the correction is bounded by the scale of the pairwise adiabatic rates,
+    // sum_j m_j |v_ij . grad W_ij|; it only binds where A_ij and grad W_ij disagree grossly
+    // (one-sided neighbourhoods at the edge of a near-vacuum), never in smooth flow.
+    const double corr = std::clamp(o.w_corr, -o.w_abs, o.w_abs);
     const double pi_i = g.pressure[i] / (g.omega[i] * rho * rho);
-    g.dentropy_dt[i] = (gamma - 1.0) / std::pow(rho, gamma - 1.0) * (o.q_av + o.du_ac + pi_i * o.w_corr);
+    g.dentropy_dt[i] = (gamma - 1.0) / std::pow(rho, gamma - 1.0) * (o.q_av + o.du_ac + pi_i * corr);
     g.v_sig[i] = o.v_sig;
     // CD10 eq. (18): xi = |2(1-R)^4 theta|^2 / (|2(1-R)^4 theta|^2 + tr(S S^T)); the shear norm
     // was left in alpha_loc by compute_gradients.
