@@ -5,9 +5,11 @@
 
 namespace isph::hydro {
 
-double HydroParams::eta(double zeta) const {
-  return std::cbrt(3.0 * neighbours / (4.0 * std::numbers::pi)) / zeta;
+double smoothing_eta(double n_nn, double zeta) {
+  return std::cbrt(3.0 * n_nn / (4.0 * std::numbers::pi)) / zeta;
 }
+
+double HydroParams::eta(double zeta) const { return smoothing_eta(neighbours, zeta); }
 
 HydroParams HydroParams::from_config(const Config& cfg) {
   HydroParams p;

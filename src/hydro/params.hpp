@@ -15,6 +15,10 @@ enum class ViscosityScheme { CD10, Constant };
 // Root finder for eq. (2): safeguarded Newton-Raphson (default) or pure bisection (tests).
 enum class DensitySolver { Newton, Bisection };
 
+// eta of eq. (2), h = eta (m/rho)^(1/3), for N_nn neighbours within zeta h:
+// N_nn = 4 pi (zeta eta)^3 / 3. The one definition (ICs, glass, cluster ICs and the hydro use it).
+double smoothing_eta(double n_nn, double zeta = 2.0);
+
 struct HydroParams {
   GradientScheme gradients = GradientScheme::Integral;
   kernels::KernelKind kernel = kernels::KernelKind::M4;

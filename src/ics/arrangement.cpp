@@ -18,7 +18,6 @@ namespace {
 using kernels::M4;
 
 // eta of h = eta (m / rho)^(1/3) for N_nn neighbours: N_nn = (4 pi / 3) (2 eta)^3.
-double eta_of(int n_nn) { return 0.5 * std::cbrt(3.0 * n_nn / (4.0 * std::numbers::pi)); }
 
 // SplitMix64: a portable, seedable generator (std distributions differ between libraries).
 struct SplitMix {
@@ -105,7 +104,7 @@ void relax_glass(Points& p, const Vec3& L, const GlassParams& par) {
   const Box box = periodic_box(L);
   const double vol = L.x * L.y * L.z;
   const double d = std::cbrt(vol / n);  // mean spacing
-  const double h = eta_of(par.neighbours) * d;
+  const double h = hydro::smoothing_eta(par.neighbours) * d;
   const double mass = 1.0;
   const double rho_mean = n * mass / vol;
   std::vector<double> dx(n), dy(n), dz(n);

@@ -1,5 +1,6 @@
 // Idealised NFW cluster in hydrostatic equilibrium (see cluster.hpp for the model).
 #include "ics/cluster.hpp"
+#include "hydro/params.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -192,7 +193,7 @@ InitialConditions make_cluster_ics(const ClusterModel& model,
   P.box = Box{};  // open boundaries
   P.box.length = Vec3{2 * model.r_max, 2 * model.r_max, 2 * model.r_max};
   ic.internal_energy.resize(n);
-  const double eta = 0.5 * std::cbrt(3.0 * par.neighbours / (4.0 * std::numbers::pi));
+  const double eta = hydro::smoothing_eta(par.neighbours);
   const double omega = par.rotation * model.sigma200 / model.r200;
   for (std::size_t i = 0; i < n; ++i) {
     const double rr = rad[i];

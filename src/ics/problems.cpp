@@ -1,5 +1,6 @@
 // Built-in 3D test problems (see problems.hpp).
 #include "ics/problems.hpp"
+#include "hydro/params.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -12,7 +13,7 @@
 
 namespace isph::ics {
 
-double smoothing_eta(int n_nn) { return 0.5 * std::cbrt(3.0 * n_nn / (4.0 * std::numbers::pi)); }
+double smoothing_eta(int n_nn) { return hydro::smoothing_eta(n_nn); }
 
 namespace gresho {
 double v_phi(double r) {

@@ -184,7 +184,7 @@ void Simulation::start_from_ics(InitialConditions ics) {
     }
     double vol = 1;
     for (int k = 0; k < 3; ++k) vol *= p_.box.periodic[k] ? p_.box.length[k] : std::max(hi[k] - lo[k], 1e-30);
-    const double rho = mtot / vol, eta = std::cbrt(3.0 * hp_.neighbours / (4 * M_PI)) / 2;
+    const double rho = mtot / vol, eta = hp_.eta(2.0);
     for (std::size_t i = 0; i < ng; ++i) g.h[i] = eta * std::cbrt(p_.mass[i] / rho);
   }
   std::vector<double> u(g.entropy.begin(), g.entropy.end());
