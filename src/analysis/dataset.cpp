@@ -3,11 +3,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <filesystem>
 #include <numbers>
-#include <regex>
 
 #include "core/error.hpp"
+#include "io/gadget_files.hpp"
 #include "io/hdf5.hpp"
 #include "io/snapshot.hpp"
 
@@ -49,53 +48,9 @@ const std::array<FieldSpec, 7>& specs() {
   return s;
 }
 
-std::string type_group(int k) { return "PartType" + std::to_string(k); }
-
-std::vector<std::string> list_links(const Group& g) {
-  std::vector<std::string> out;
-  H5G_info_t info;
-  if (H5Gget_info(g.id(), &info) < 0) return out;
-  for (hsize_t i = 0; i < info.nlinks; ++i) {
-    const ssize_t len = H5Lget_name_by_idx(g.id(), ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
-    if (len <= 0) continue;
-    std::string name(static_cast<std::size_t>(len) + 1, '\0');
-    H5Lget_name_by_idx(g.id(), ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size(), H5P_DEFAULT);
-    name.resize(static_cast<std::size_t>(len));
-    out.push_back(name);
-  }
-  return out;
-}
-
 template <class T>
 T attr_or(const Group& g, const std::string& name, T fallback) {
   return g.has_attr(name) ? g.read_attr<T>(name) : fallback;
-}
-
-std::array<uint64_t, kNumTypes> per_type_counts(const Group& h, const std::string& name) {
-  std::array<uint64_t, kNumTypes> out{};
-  if (!h.has_attr(name)) return out;
-  const auto v = h.read_attr_array<uint64_t>(name);
-  if (v.size() > kNumTypes) h.fail("attribute " + name, "more than 6 entries (one per particle type)");
-  std::copy(v.begin(), v.end(), out.begin());
-  return out;
-}
-
-// Files of a multi-file set name.N.hdf5 (any one given); a single file otherwise.
-std::vector<std::string> set_files(const std::string& path, int num_files) {
-  if (num_files <= 1) return {path};
-  static const std::regex re(R"(^(.*)\.([0-9]+)\.hdf5$)");
-  std::smatch m;
-  if (!std::regex_match(path, m, re))
-    throw InputError(path, "Header/NumFilesPerSnapshot",
-                     std::to_string(num_files) + " files per snapshot, but the name is not of the form name.N.hdf5");
-  std::vector<std::string> files;
-  for (int i = 0; i < num_files; ++i) {
-    std::string f = m[1].str() + "." + std::to_string(i) + ".hdf5";
-    if (!std::filesystem::exists(f))
-      throw InputError(f, "", "missing file " + std::to_string(i) + " of a " + std::to_string(num_files) + "-file snapshot");
-    files.push_back(std::move(f));
-  }
-  return files;
 }
 
 void check_finite_values(const std::string& file, const std::string& what, const std::vector<double>& v,
@@ -119,20 +74,14 @@ struct FileMeta {
   double UL = 3.085678e21, UM = 1.989e43, Ut = 3.085678e16;  // cgs code units
 };
 
-FileMeta read_meta(const File& f, bool swift, const LoadOptions& opt) {
+FileMeta read_meta(const io::ParticleFileSet& fs, const File& f, bool swift, const LoadOptions& opt) {
   FileMeta m;
   m.swift = swift;
   const Group& r = f.root();
   const Group hd = r.open_group("Header");
-  m.total = per_type_counts(hd, "NumPart_Total");
-  if (!hd.has_attr("NumPart_Total")) m.total = per_type_counts(hd, "NumPart_ThisFile");
-  const auto high = per_type_counts(hd, "NumPart_Total_HighWord");
-  for (int k = 0; k < kNumTypes; ++k) m.total[k] += high[k] << 32;
-  if (hd.has_attr("MassTable")) {
-    const auto mt = hd.read_attr_array<double>("MassTable");
-    std::copy_n(mt.begin(), std::min<std::size_t>(mt.size(), kNumTypes), m.mass_table.begin());
-  }
-  m.num_files = hd.has_attr("NumFilesPerSnapshot") ? hd.read_attr<int32_t>("NumFilesPerSnapshot") : 1;
+  m.total = fs.header().total;
+  m.mass_table = fs.header().mass_table;
+  m.num_files = fs.header().num_files;
   m.time = attr_or<double>(hd, "Time", 0.0);
   m.z = attr_or<double>(hd, "Redshift", 0.0);
   // Our snapshots give rectangular / partly periodic boxes exactly in BoxSize_xyz.
@@ -192,24 +141,24 @@ FileMeta read_meta(const File& f, bool swift, const LoadOptions& opt) {
 }
 
 // Multiplicative conversion of one dataset from the file to physical kpc/Msun/km/s.
-double conversion(const Group& g, const std::string& name, const FieldSpec& s, const FileMeta& m) {
-  const Group obj = g.open_object(name);
+// Without dataset attributes (MassTable masses, old files): the format's default conventions.
+double conversion(const Group* obj, const FieldSpec& s, const FileMeta& m) {
   const double hh = m.comoving ? m.h : 1.0;
+  auto attr = [obj](const char* name, double fallback) {
+    return obj && obj->has_attr(name) ? obj->read_attr<double>(name) : fallback;
+  };
   if (m.swift) {
-    const double eL = attr_or<double>(obj, "U_L exponent", s.eL);
-    const double eM = attr_or<double>(obj, "U_M exponent", s.eM);
-    const double et = attr_or<double>(obj, "U_t exponent", s.et);
-    const double ea = attr_or<double>(obj, "a-scale exponent", s.a_swift);
+    const double eL = attr("U_L exponent", s.eL);
+    const double eM = attr("U_M exponent", s.eM);
+    const double et = attr("U_t exponent", s.et);
+    const double ea = attr("a-scale exponent", s.a_swift);
     const double cgsf = std::pow(m.UL, eL) * std::pow(m.UM, eM) * std::pow(m.Ut, et);
     return cgsf * std::pow(m.a, ea) * cgs_to_physical(s.eL, s.eM, s.et);
   }
   double to_cgs = std::pow(m.UL, s.eL) * std::pow(m.UM, s.eM) * std::pow(m.Ut, s.et);
-  if (obj.has_attr("to_cgs")) {
-    const double t = obj.read_attr<double>("to_cgs");
-    if (t > 0) to_cgs = t;
-  }
-  const double ea = attr_or<double>(obj, "a_scaling", s.a_gadget);
-  const double eh = attr_or<double>(obj, "h_scaling", s.h_gadget);
+  if (const double t = attr("to_cgs", 0.0); t > 0) to_cgs = t;
+  const double ea = attr("a_scaling", s.a_gadget);
+  const double eh = attr("h_scaling", s.h_gadget);
   return to_cgs * std::pow(m.a, ea) * std::pow(hh, eh) * cgs_to_physical(s.eL, s.eM, s.et);
 }
 
@@ -253,15 +202,14 @@ void fill_gas_derived(Dataset& d) {
 }
 
 Dataset load_gadget_like(const std::string& path, bool swift, const LoadOptions& opt) {
+  const io::ParticleFileSet fs(path);
   FileMeta m;
-  std::vector<std::string> files;
   Dataset d;
   {
     const File f = File::open_read(path);
-    m = read_meta(f, swift, opt);
-    files = set_files(path, m.num_files);
-    if (f.root().has("PartType0")) d.gas_datasets = list_links(f.root().open_group("PartType0"));
+    m = read_meta(fs, f, swift, opt);
   }
+  d.gas_datasets = fs.datasets(0);
   d.path = path;
   d.format = swift ? "swift" : "gadget4";
   d.units = physical_units();
@@ -282,104 +230,72 @@ Dataset load_gadget_like(const std::string& path, bool swift, const LoadOptions&
   p.time = m.time;
 
   const double hh = m.comoving ? m.h : 1.0;
-  bool have_u = counts[0] > 0, have_rho = counts[0] > 0, have_h = counts[0] > 0, have_z = counts[0] > 0;
-  bool have_pot = p.size() > 0;
-  std::vector<double> u(counts[0], 0.0), metal(counts[0], 0.0);
-  std::array<std::size_t, kNumTypes> filled{};
-  bool ids_given = true;
-  for (const std::string& fname : files) {
-    const File f = File::open_read(fname);
-    const Group hd = f.root().open_group("Header");
-    const auto this_file = per_type_counts(hd, "NumPart_ThisFile");
-    for (int k = 0; k < kNumTypes; ++k) {
-      const std::size_t n = this_file[k];
-      if (n == 0) continue;
-      if (filled[k] + n > counts[k])
-        throw InputError(fname, "Header/NumPart_ThisFile", "type " + std::to_string(k) + " counts over the files exceed NumPart_Total");
-      const std::string gname = type_group(k);
-      if (!f.root().has(gname))
-        throw InputError(fname, gname, "missing group (NumPart_ThisFile[" + std::to_string(k) + "] = " + std::to_string(n) + ")");
-      const Group g = f.root().open_group(gname);
-      const std::size_t off = p.offset(k) + filled[k], go = filled[0];
-      for (const FieldSpec& s : specs()) {
-        if (s.gas_only && k != 0) continue;
-        const std::string name = swift ? s.swift : s.gadget;
-        const std::string key = s.key;
-        if (!g.has(name)) {
+  const std::size_t ng = counts[0];
+  bool have_pot = p.size() > 0, ids_given = true;
+  for (int k = 0; k < kNumTypes; ++k) {
+    const std::size_t n = counts[k], off = p.offset(k);
+    if (n == 0) continue;
+    const std::string gname = io::type_group(k);
+    for (const FieldSpec& s : specs()) {
+      if (s.gas_only && k != 0) continue;
+      const std::string name = swift ? s.swift : s.gadget;
+      const std::string key = s.key;
+      std::optional<std::vector<double>> v;
+      if (key == "Masses") {
+        v = fs.masses(k);  // MassTable entries are in code mass units like a Masses dataset
+      } else {
+        v = fs.read<double>(k, name, s.ncomp);
+        if (!v) {
           if (key == "Coordinates" || key == "Velocities")
-            throw InputError(fname, gname + "/" + name, "missing dataset (required)");
-          if (key == "Masses") {
-            if (!(m.mass_table[k] > 0))
-              throw InputError(fname, gname + "/Masses", "missing dataset and Header MassTable[" + std::to_string(k) + "] is 0");
-            // MassTable in code mass units (1e10 Msun/h for GADGET).
-            const double mass = m.mass_table[k] * m.UM / (swift ? 1.0 : hh) / cgs::Msun;
-            std::fill_n(p.mass.begin() + off, n, mass);
-          }
+            throw InputError(path, gname + "/" + name, "missing dataset (required) in a file of the set");
           if (key == "Potential") have_pot = false;
-          if (key == "SmoothingLength") have_h = false;
-          if (key == "Density") have_rho = false;
-          if (key == "InternalEnergy") have_u = false;
           continue;
         }
-        std::vector<double> v = g.read_dataset<double>(name, n, s.ncomp);
-        if (opt.check_finite) check_finite_values(fname, gname + "/" + name, v, s.ncomp);
-        double c = conversion(g, name, s, m);
-        if (key == "SmoothingLength") c /= swift ? 2.0 / kSwiftSupportPerH : kGadgetSupportPerH;
-        for (double& x : v) x *= c;
-        if (key == "Coordinates" || key == "Velocities") {
-          auto& X = key == "Coordinates" ? p.x : p.vx;
-          auto& Y = key == "Coordinates" ? p.y : p.vy;
-          auto& Z = key == "Coordinates" ? p.z : p.vz;
-          for (std::size_t i = 0; i < n; ++i) {
-            X[off + i] = v[3 * i];
-            Y[off + i] = v[3 * i + 1];
-            Z[off + i] = v[3 * i + 2];
-          }
-        } else if (key == "Masses") {
-          std::copy(v.begin(), v.end(), p.mass.begin() + off);
-        } else if (key == "Potential") {
-          std::copy(v.begin(), v.end(), p.potential.begin() + off);
-        } else if (key == "SmoothingLength") {
-          std::copy(v.begin(), v.end(), p.gas.h.begin() + go);
-        } else if (key == "Density") {
-          std::copy(v.begin(), v.end(), p.gas.rho.begin() + go);
-        } else if (key == "InternalEnergy") {
-          std::copy(v.begin(), v.end(), u.begin() + go);
+      }
+      if (opt.check_finite) check_finite_values(path, gname + "/" + name, *v, s.ncomp);
+      double c = 1;
+      if (!fs.with_dataset(k, name, [&](const Group& obj) { c = conversion(&obj, s, m); }))
+        c = conversion(nullptr, s, m);  // MassTable masses: the convention of a Masses dataset
+      if (key == "SmoothingLength") c /= swift ? 2.0 / kSwiftSupportPerH : kGadgetSupportPerH;
+      for (double& x : *v) x *= c;
+      if (key == "Coordinates" || key == "Velocities") {
+        auto& X = key == "Coordinates" ? p.x : p.vx;
+        auto& Y = key == "Coordinates" ? p.y : p.vy;
+        auto& Z = key == "Coordinates" ? p.z : p.vz;
+        for (std::size_t i = 0; i < n; ++i) {
+          X[off + i] = (*v)[3 * i];
+          Y[off + i] = (*v)[3 * i + 1];
+          Z[off + i] = (*v)[3 * i + 2];
         }
+      } else if (key == "Masses") {
+        std::copy(v->begin(), v->end(), p.mass.begin() + off);
+      } else if (key == "Potential") {
+        std::copy(v->begin(), v->end(), p.potential.begin() + off);
+      } else if (key == "SmoothingLength") {
+        std::copy(v->begin(), v->end(), p.gas.h.begin());
+        d.has_h = true;
+      } else if (key == "Density") {
+        std::copy(v->begin(), v->end(), p.gas.rho.begin());
+        d.has_density = true;
+      } else if (key == "InternalEnergy") {
+        d.internal_energy = std::move(*v);
       }
-      if (g.has("ParticleIDs")) {
-        const auto id = g.read_dataset<uint64_t>("ParticleIDs", n);
-        std::copy(id.begin(), id.end(), p.id.begin() + off);
-      } else {
-        ids_given = false;
-      }
-      if (k == 0) {
-        const char* zn = nullptr;
-        for (const char* cand : {"GFM_Metallicity", "Metallicity", "MetalMassFractions", "SmoothedMetalMassFractions"})
-          if (g.has(cand)) { zn = cand; break; }
-        if (zn) {
-          std::vector<double> z = g.read_dataset<double>(zn, n);
-          if (opt.check_finite) check_finite_values(fname, gname + "/" + zn, z, 1);
-          std::copy(z.begin(), z.end(), metal.begin() + go);
-        } else {
-          have_z = false;
-        }
-      }
-      filled[k] += n;
     }
+    if (const auto id = fs.read<uint64_t>(k, "ParticleIDs"))
+      std::copy(id->begin(), id->end(), p.id.begin() + off);
+    else
+      ids_given = false;
   }
-  for (int k = 0; k < kNumTypes; ++k)
-    if (filled[k] != counts[k])
-      throw InputError(path, "Header/NumPart_Total", "type " + std::to_string(k) + ": NumPart_Total = " +
-                                                         std::to_string(counts[k]) + " but the file(s) hold " +
-                                                         std::to_string(filled[k]) + " particles");
+  if (ng > 0)
+    for (const char* cand : {"GFM_Metallicity", "Metallicity", "MetalMassFractions", "SmoothedMetalMassFractions"})
+      if (auto z = fs.read<double>(0, cand)) {
+        if (opt.check_finite) check_finite_values(path, std::string("PartType0/") + cand, *z, 1);
+        d.metallicity = std::move(*z);
+        break;
+      }
   if (!ids_given)
     for (std::size_t i = 0; i < p.size(); ++i) p.id[i] = i + 1;
-  d.has_h = have_h;
-  d.has_density = have_rho;
   d.has_potential = have_pot;
-  if (have_u) d.internal_energy = std::move(u);
-  if (have_z) d.metallicity = std::move(metal);
   // Box: comoving code length -> physical kpc.
   std::vector<double> box = m.box;
   const double box_c = swift ? m.UL * m.a / cgs::kpc : m.UL * m.a / hh / cgs::kpc;
@@ -395,7 +311,7 @@ Dataset load_isph(const std::string& path, const LoadOptions& opt) {
   d.particles = read_snapshot(path, &meta);
   {
     const File f = File::open_read(path);
-    if (f.root().has("PartType0")) d.gas_datasets = list_links(f.root().open_group("PartType0"));
+    if (f.root().has("PartType0")) d.gas_datasets = io::list_links(f.root().open_group("PartType0"));
   }
   d.path = path;
   d.format = "isph";

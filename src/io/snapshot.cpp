@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "io/gadget_files.hpp"
 #include "io/hdf5.hpp"
 
 namespace isph {
@@ -141,63 +142,9 @@ void dispatch(Kind k, F&& f) {
   }
 }
 
-std::string type_group(int k) { return "PartType" + std::to_string(k); }
-
-// ---------------------------------------------------------------------------------------------
-// Header reading (shared by ICs and restarts).
-struct Header {
-  std::array<uint64_t, kNumTypes> this_file{}, total{};
-  std::array<double, kNumTypes> mass_table{};
-  double time = 0, redshift = 0;
-  std::vector<double> box_size{0.0};  // 1 or 3 entries
-  int num_files = 1;
-  double omega0 = 0, omega_lambda = 0, hubble_param = 1;
-};
-
-template <class T>
-std::array<T, kNumTypes> per_type(const Group& h, const std::string& name, bool required) {
-  std::array<T, kNumTypes> out{};
-  if (!h.has_attr(name)) {
-    if (required) h.fail("attribute " + name, "missing attribute");
-    return out;
-  }
-  const std::vector<T> v = h.read_attr_array<T>(name);
-  if (v.empty() || v.size() > kNumTypes)
-    h.fail("attribute " + name, "has " + std::to_string(v.size()) + " entries, expected 1..6 (one per particle type)");
-  std::copy(v.begin(), v.end(), out.begin());
-  return out;
-}
-
-Header read_header(const File& f) {
-  const Group h = f.root().open_group("Header");
-  Header hd;
-  hd.this_file = per_type<uint64_t>(h, "NumPart_ThisFile", true);
-  hd.total = per_type<uint64_t>(h, "NumPart_Total", false);
-  if (!h.has_attr("NumPart_Total")) hd.total = hd.this_file;
-  const auto high = per_type<uint64_t>(h, "NumPart_Total_HighWord", false);
-  for (int k = 0; k < kNumTypes; ++k) hd.total[k] += high[k] << 32;
-  hd.mass_table = per_type<double>(h, "MassTable", false);
-  hd.time = h.has_attr("Time") ? h.read_attr<double>("Time") : 0.0;
-  hd.redshift = h.has_attr("Redshift") ? h.read_attr<double>("Redshift") : 0.0;
-  if (h.has_attr("BoxSize_xyz") || h.has_attr("BoxSize")) {
-    hd.box_size = h.read_attr_array<double>(h.has_attr("BoxSize_xyz") ? "BoxSize_xyz" : "BoxSize");
-    if (hd.box_size.size() != 1 && hd.box_size.size() != 3)
-      h.fail("attribute BoxSize", "expected a scalar or a 3-vector");
-    for (double b : hd.box_size)
-      if (!std::isfinite(b) || b < 0) h.fail("attribute BoxSize", "must be finite and >= 0");
-  }
-  if (h.has_attr("NumFilesPerSnapshot")) {
-    hd.num_files = h.read_attr<int32_t>("NumFilesPerSnapshot");
-    if (hd.num_files < 1) h.fail("attribute NumFilesPerSnapshot", "must be >= 1");
-  }
-  if (h.has_attr("Omega0")) hd.omega0 = h.read_attr<double>("Omega0");
-  if (h.has_attr("OmegaLambda")) hd.omega_lambda = h.read_attr<double>("OmegaLambda");
-  if (h.has_attr("HubbleParam")) hd.hubble_param = h.read_attr<double>("HubbleParam");
-  for (int k = 0; k < kNumTypes; ++k)
-    if (!std::isfinite(hd.mass_table[k]) || hd.mass_table[k] < 0)
-      h.fail("attribute MassTable", "entry " + std::to_string(k) + " is negative or not finite");
-  return hd;
-}
+using io::type_group;
+using Header = io::GadgetHeader;
+const auto read_header = io::read_gadget_header;
 
 // ---------------------------------------------------------------------------------------------
 // Validation of the particle data once read.
@@ -272,20 +219,6 @@ void apply_box(const std::string& file, const Header& hd, const ReadOptions& opt
     if (!(box.length[c] > 0) || !std::isfinite(box.length[c]))
       throw InputError(file, "Header/BoxSize", "box lengths must be positive and finite");
   }
-}
-
-// The files of a (possibly multi-file) snapshot.
-std::vector<std::string> snapshot_files(const std::string& path, int num_files) {
-  if (num_files == 1) return {path};
-  static const std::regex re(R"(^(.*)\.([0-9]+)\.hdf5$)");
-  std::smatch m;
-  if (!std::regex_match(path, m, re))
-    throw InputError(path, "Header/NumFilesPerSnapshot",
-                     "is " + std::to_string(num_files) +
-                         " but the file name is not of the form <name>.<k>.hdf5");
-  std::vector<std::string> files;
-  for (int i = 0; i < num_files; ++i) files.push_back(m[1].str() + "." + std::to_string(i) + ".hdf5");
-  return files;
 }
 
 }  // namespace
@@ -472,17 +405,16 @@ Particles read_snapshot(const std::string& path, SnapshotMeta* meta_out) {
 // =============================================================================================
 InitialConditions read_initial_conditions(const std::string& path, const ReadOptions& opt) {
   Header hd;
-  std::vector<std::string> files;
   {
     const File f = File::open_read(path);
     hd = read_header(f);
-    files = snapshot_files(path, hd.num_files);
   }
   for (int k : {3, 5})
     if (hd.total[k] != 0)
       throw InputError(path, type_group(k),
                        std::to_string(hd.total[k]) + " particles of type " + std::to_string(k) +
                            ": ISPH has no particle type " + std::to_string(k) + " (only 0 gas, 1 DM, 2 boundary, 4 stars)");
+  const io::ParticleFileSet fs(path);
   InitialConditions ics;
   Particles& p = ics.particles;
   std::array<std::size_t, kNumTypes> counts{};
@@ -492,79 +424,54 @@ InitialConditions read_initial_conditions(const std::string& path, const ReadOpt
   p.time = hd.time;
   apply_box(path, hd, opt, p.box);
 
-  bool have_all_h = counts[0] > 0, any_h = false;
-  std::array<std::size_t, kNumTypes> filled{};
-  uint64_t next_id = 1;
   bool ids_given = true;
-  for (std::size_t fi = 0; fi < files.size(); ++fi) {
-    const std::string& fname = files[fi];
-    const File f = File::open_read(fname);
-    const Header fh = read_header(f);
-    for (int k = 0; k < kNumTypes; ++k) {
-      const std::size_t n = fh.this_file[k];
-      if (n == 0) continue;
-      if (filled[k] + n > counts[k])
-        throw InputError(fname, "Header/NumPart_ThisFile",
-                         "type " + std::to_string(k) + " counts over the files exceed NumPart_Total");
-      const std::string gname = type_group(k);
-      if (!f.root().has(gname))
-        throw InputError(fname, gname, "missing group (NumPart_ThisFile[" + std::to_string(k) + "] = " + std::to_string(n) + ")");
-      const Group g = f.root().open_group(gname);
-      const std::size_t off = p.offset(k) + filled[k];
-      const auto pos = g.read_dataset<double>("Coordinates", n, 3);
-      const auto vel = g.read_dataset<double>("Velocities", n, 3);
+  for (int k = 0; k < kNumTypes; ++k) {
+    const std::size_t n = counts[k], off = p.offset(k);
+    if (n == 0) continue;
+    const std::string gname = type_group(k);
+    for (const char* name : {"Coordinates", "Velocities"}) {
+      const auto v = fs.read<double>(k, name, 3);
+      if (!v) throw InputError(path, gname + "/" + name, "missing dataset (required) in a file of the set");
+      const bool pos = name[0] == 'C';
+      auto& X = pos ? p.x : p.vx;
+      auto& Y = pos ? p.y : p.vy;
+      auto& Z = pos ? p.z : p.vz;
       for (std::size_t i = 0; i < n; ++i) {
-        p.x[off + i] = pos[3 * i]; p.y[off + i] = pos[3 * i + 1]; p.z[off + i] = pos[3 * i + 2];
-        p.vx[off + i] = vel[3 * i]; p.vy[off + i] = vel[3 * i + 1]; p.vz[off + i] = vel[3 * i + 2];
+        X[off + i] = (*v)[3 * i]; Y[off + i] = (*v)[3 * i + 1]; Z[off + i] = (*v)[3 * i + 2];
       }
-      if (g.has("Masses")) {
-        const auto m = g.read_dataset<double>("Masses", n);
-        std::copy(m.begin(), m.end(), p.mass.begin() + off);
-      } else if (fh.mass_table[k] > 0) {
-        std::fill_n(p.mass.begin() + off, n, fh.mass_table[k]);
-      } else {
-        throw InputError(fname, gname + "/Masses",
-                         "missing dataset and Header MassTable[" + std::to_string(k) + "] is 0");
+    }
+    const auto m = fs.masses(k);
+    std::copy(m.begin(), m.end(), p.mass.begin() + off);
+    if (const auto id = fs.read<uint64_t>(k, "ParticleIDs"))
+      std::copy(id->begin(), id->end(), p.id.begin() + off);
+    else
+      ids_given = false;
+    if (k != 0) continue;
+    const auto u = fs.read<double>(0, "InternalEnergy");
+    if (!u) throw InputError(path, "PartType0/InternalEnergy", "missing dataset (required for gas ICs) in a file of the set");
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite((*u)[i]) || (*u)[i] < 0)
+        throw InputError(path, "PartType0/InternalEnergy",
+                         "particle " + std::to_string(i) + " has u = " + std::to_string((*u)[i]) +
+                             " (must be >= 0 and finite)");
+      ics.internal_energy[i] = (*u)[i];
+    }
+    // GADGET convention: SmoothingLength is the kernel support radius; our h is half of it (a
+    // first guess). All files of the set must have it, or none.
+    if (const auto h = fs.read<double>(0, "SmoothingLength")) {
+      for (std::size_t i = 0; i < n; ++i) p.gas.h[i] = (*h)[i] / kSupportPerH;
+      ics.has_smoothing_length = true;
+    } else {
+      for (const std::string& fname : fs.files()) {
+        const File f = File::open_read(fname);
+        if (f.root().has("PartType0") && f.root().open_group("PartType0").has("SmoothingLength"))
+          throw InputError(path, "PartType0/SmoothingLength", "present in some files of the set only");
       }
-      if (g.has("ParticleIDs")) {
-        const auto id = g.read_dataset<uint64_t>("ParticleIDs", n);
-        std::copy(id.begin(), id.end(), p.id.begin() + off);
-      } else {
-        ids_given = false;
-      }
-      if (k == 0) {
-        const std::size_t go = filled[0];
-        const auto u = g.read_dataset<double>("InternalEnergy", n);
-        for (std::size_t i = 0; i < n; ++i) {
-          if (!std::isfinite(u[i]) || u[i] < 0)
-            throw InputError(fname, gname + "/InternalEnergy",
-                             "particle " + std::to_string(go + i) + " has u = " + std::to_string(u[i]) +
-                                 " (must be >= 0 and finite)");
-          ics.internal_energy[go + i] = u[i];
-        }
-        if (g.has("SmoothingLength")) {
-          any_h = true;
-          // GADGET convention: the kernel support radius; our h is half of it (a first guess).
-          const auto h = g.read_dataset<double>("SmoothingLength", n);
-          for (std::size_t i = 0; i < n; ++i) p.gas.h[go + i] = h[i] / kSupportPerH;
-        } else {
-          have_all_h = false;
-        }
-      }
-      filled[k] += n;
     }
   }
-  for (int k = 0; k < kNumTypes; ++k)
-    if (filled[k] != counts[k])
-      throw InputError(path, "Header/NumPart_Total",
-                       "type " + std::to_string(k) + ": NumPart_Total = " + std::to_string(counts[k]) +
-                           " but the file(s) hold " + std::to_string(filled[k]) + " particles");
   if (!ids_given)  // sequential IDs when any file lacks them (mixing would risk duplicates)
-    for (std::size_t i = 0; i < p.size(); ++i) p.id[i] = next_id++;
-  if (any_h && !have_all_h)
-    throw InputError(path, "PartType0/SmoothingLength", "present in some files of the set only");
-  ics.has_smoothing_length = have_all_h;
-  validate(path, p, have_all_h);
+    for (std::size_t i = 0; i < p.size(); ++i) p.id[i] = i + 1;
+  validate(path, p, ics.has_smoothing_length);
   ics.description = path;
   return ics;
 }
