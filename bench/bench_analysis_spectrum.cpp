@@ -5,8 +5,10 @@
 //   BM_DepositSpectrum/T  both (the <= 2 s target on 2 threads)
 //   BM_Structure/T      structure_functions: N_s = N/10, 20 log bins in [0.01, 0.45],
 //                       max_partners = 1000 (default bounded cost), tree built outside, T threads
-// Counter peak_rss_MB / bytes_per_particle: VmHWM of /proc/self/status after the run.
+// Counter peak_rss_MB / bytes_per_particle: VmHWM of /proc/self/status after the run, counted
+// from the end of the test-data generation (particles resident, generation buffers freed).
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 
 #include <cmath>
 #include <cstdio>
@@ -42,7 +44,7 @@ struct Data {
   Particles p;
   tree::Octree tree;
   Data() {
-    p.resize({kN, 0, 0, 0, 0, 0});
+    p.resize({kN, 0, 0, 0, 0, 0}, Storage::Analysis);
     p.box.length = {1, 1, 1};
     p.box.periodic = {true, true, true};
     const double eta = std::cbrt(3.0 * 32 / (4 * std::numbers::pi)) / 2.0;
@@ -61,7 +63,15 @@ struct Data {
     rp.n = kL;
     rp.k_max = 50;
     assign_gas_velocities(make_gaussian_velocity_field(rp), p);
+    p.permute(0, tree::morton_order(p.x.data(), p.y.data(), p.z.data(), kN, p.box));  // as load_dataset does
     tree.build(p.x.data(), p.y.data(), p.z.data(), kN, p.box);
+    // The test field's generation (FFTs on a 100^3 grid) is not analysis: restart the peak-RSS
+    // count here (Linux clear_refs 5 resets VmHWM to the current RSS, particles included).
+    malloc_trim(0);  // hand freed generation buffers back to the OS first
+    if (std::FILE* f = std::fopen("/proc/self/clear_refs", "w")) {
+      std::fputs("5", f);
+      std::fclose(f);
+    }
   }
 };
 Data& data() {

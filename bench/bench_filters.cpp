@@ -12,6 +12,7 @@
 #include <random>
 
 #include "analysis/filters/filters.hpp"
+#include "tree/octree.hpp"
 
 using namespace isph;
 using namespace isph::analysis;
@@ -21,7 +22,7 @@ namespace {
 Particles make_particles(int n1) {
   Particles P;
   const std::size_t n = static_cast<std::size_t>(n1) * n1 * n1;
-  P.resize({n, 0, 0, 0, 0, 0});
+  P.resize({n, 0, 0, 0, 0, 0}, Storage::Analysis);
   const double a = 1.0 / n1, h = 0.5 * a * std::cbrt(24.0 / std::numbers::pi);
   std::mt19937_64 g(11);
   std::uniform_real_distribution<double> u(-0.2, 0.2);
@@ -41,6 +42,7 @@ Particles make_particles(int n1) {
         P.gas.h[k] = h;
         P.id[k] = k;
       }
+  P.permute(0, tree::morton_order(P.x.data(), P.y.data(), P.z.data(), n, P.box));  // as load_dataset does
   return P;
 }
 

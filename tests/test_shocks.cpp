@@ -164,6 +164,18 @@ ShockRun run_shock(double M, const std::string& name) {
   analysis::prepare_shock_fields(out.particles, tree, hydro::HydroParams{});
   out.result = analysis::find_shocks(out.particles, tree, analysis::ShockParams{});
   out.stats = mach_at_fronts(out.particles, out.result, 0.5 + s.vs * t_end, 1.5 - s.vs * t_end);
+  if (const char* dump = std::getenv("ISPH_SHOCK_DUMP")) {  // per-particle finder state, for diagnosis
+    std::FILE* f = std::fopen((std::string(dump) + "_" + name + ".csv").c_str(), "w");
+    std::fprintf(f, "x,rho,P,c,vx,h,balsara,flag,mach_raw,mach,rho_u,rho_d,p_u,p_d,c_u,v_u,v_d,v_sh\n");
+    const auto& P = out.particles;
+    const auto& R = out.result;
+    for (std::size_t i = 0; i < P.n_gas(); ++i)
+      std::fprintf(f, "%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%d,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g\n",
+                   P.x[i], P.gas.rho[i], P.gas.pressure[i], P.gas.sound_speed[i], P.vx[i], P.gas.h[i],
+                   P.gas.balsara[i], int(R.flag[i]), R.mach_raw[i], R.mask.mach[i], R.rho_u[i], R.rho_d[i],
+                   R.p_u[i], R.p_d[i], R.c_u[i], R.v_u[i], R.v_d[i], R.v_sh[i]);
+    std::fclose(f);
+  }
   std::printf("[shock M=%.1f] t=%.4f detected at fronts %zu (median M %.3f), elsewhere %zu, "
               "shocked(M>1.2) %zu\n",
               M, t_end, out.stats.n_front, out.stats.median, out.stats.n_elsewhere,

@@ -9,6 +9,7 @@
 #include "io/gadget_files.hpp"
 #include "io/hdf5.hpp"
 #include "io/snapshot.hpp"
+#include "tree/octree.hpp"
 
 namespace isph::analysis {
 namespace {
@@ -190,14 +191,10 @@ void finish_box_and_wrap(Dataset& d, const std::vector<double>& box_phys, const 
 void fill_gas_derived(Dataset& d) {
   Particles& p = d.particles;
   const std::size_t ng = p.n_gas();
-  p.gas.vpx.assign(p.vx.begin(), p.vx.begin() + ng);
-  p.gas.vpy.assign(p.vy.begin(), p.vy.begin() + ng);
-  p.gas.vpz.assign(p.vz.begin(), p.vz.begin() + ng);
   if (!d.internal_energy.empty() && d.has_density)
     for (std::size_t i = 0; i < ng; ++i) {
       const double rho = p.gas.rho[i];
       p.gas.entropy[i] = rho > 0 ? (d.gamma - 1) * d.internal_energy[i] / std::pow(rho, d.gamma - 1) : 0.0;
-      p.gas.entropy_pred[i] = p.gas.entropy[i];
     }
 }
 
@@ -226,7 +223,7 @@ Dataset load_gadget_like(const std::string& path, bool swift, const LoadOptions&
   Particles& p = d.particles;
   std::array<std::size_t, kNumTypes> counts{};
   for (int k = 0; k < kNumTypes; ++k) counts[k] = m.total[k];
-  p.resize(counts);
+  p.resize(counts, Storage::Analysis);
   p.time = m.time;
 
   const double hh = m.comoving ? m.h : 1.0;
@@ -308,7 +305,7 @@ Dataset load_gadget_like(const std::string& path, bool swift, const LoadOptions&
 Dataset load_isph(const std::string& path, const LoadOptions& opt) {
   SnapshotMeta meta;
   Dataset d;
-  d.particles = read_snapshot(path, &meta);
+  d.particles = read_snapshot(path, &meta, Storage::Analysis);
   {
     const File f = File::open_read(path);
     if (f.root().has("PartType0")) d.gas_datasets = io::list_links(f.root().open_group("PartType0"));
@@ -346,7 +343,6 @@ Dataset load_isph(const std::string& path, const LoadOptions& opt) {
       p.x[i] *= L; p.y[i] *= L; p.z[i] *= L;
       p.vx[i] *= V; p.vy[i] *= V; p.vz[i] *= V;
       p.mass[i] *= M;
-      p.softening[i] *= L;
       p.potential[i] *= U / a;
     }
     for (std::size_t i = 0; i < ng; ++i) {
@@ -386,11 +382,31 @@ std::string detect_format(const std::string& path) {
   return "gadget4";
 }
 
+// Each type in Morton order: trees over the gas then use the arrays in place (no coordinate
+// copies) and neighbour searches touch nearby memory. Results are keyed by ParticleIDs.
+void sort_along_morton_curve(Dataset& d) {
+  Particles& p = d.particles;
+  for (int k = 0; k < kNumTypes; ++k) {
+    const std::size_t o = p.offset(k), n = p.count[k];
+    if (n < 2) continue;
+    const auto perm = tree::morton_order(p.x.data() + o, p.y.data() + o, p.z.data() + o, n, p.box);
+    p.permute(o, perm);
+    if (k != 0) continue;
+    std::vector<double> tmp(n);
+    for (auto* v : {&d.internal_energy, &d.metallicity}) {
+      if (v->size() != n) continue;
+      for (std::size_t i = 0; i < n; ++i) tmp[i] = (*v)[perm[i]];
+      v->swap(tmp);
+    }
+  }
+}
+
 Dataset load_dataset(const std::string& path, const LoadOptions& opt) {
   h5::silence_errors();
   const std::string fmt = detect_format(path);
-  if (fmt == "isph") return load_isph(path, opt);
-  return load_gadget_like(path, fmt == "swift", opt);
+  Dataset d = fmt == "isph" ? load_isph(path, opt) : load_gadget_like(path, fmt == "swift", opt);
+  if (opt.morton_order) sort_along_morton_curve(d);
+  return d;
 }
 
 std::string Dataset::file_name_of(const std::string& field) const {

@@ -51,6 +51,10 @@ struct LoadOptions {
   std::optional<bool> periodic;        // override "periodic = BoxSize > 0"
   double gamma = 5.0 / 3.0;            // adiabatic index where the file does not say
   bool check_finite = true;            // NaN/inf in a read dataset -> InputError
+  // Reorder each particle type along the Morton curve after reading (file order otherwise):
+  // trees then need no coordinate copies (28 bytes per particle less) and searches are local.
+  // The analyze commands set it; per-particle outputs carry ParticleIDs.
+  bool morton_order = false;
 };
 
 struct Dataset {

@@ -60,6 +60,7 @@ bool ensure_density(Dataset& d, const hydro::HydroParams& hp) {
   std::vector<uint32_t> all(ng);
   std::iota(all.begin(), all.end(), 0u);
   hydro::HydroStats st;
+  p.gas.ensure_density_fields();
   for (std::size_t i = 0; i < ng; ++i)
     if (!(p.gas.entropy_pred[i] > 0)) p.gas.entropy_pred[i] = 1.0;  // only sets P, c (unused here)
   hydro::compute_density(p, t, all, hp, st);

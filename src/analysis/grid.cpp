@@ -20,10 +20,13 @@ inline int wrap_index(int i, int n) {
 }
 
 template <class K>
-Grid deposit_k(const Particles& p, std::span<const double* const> fields, const GridParams& gp) {
+// Memory: besides the output grid (nc + 1 values per cell) only two ints per particle and the
+// slab lists are allocated; positions relative to the cube, h_eff and m/rho are recomputed.
+// `mult` (may be null) multiplies every field of particle j (the sqrt(rho) weight).
+Grid deposit_k(const Particles& p, std::span<const double* const> fields, const double* mult,
+               const GridParams& gp) {
   const int n = gp.n;
   const int nc = int(fields.size());
-  const int stride = nc + 1;  // accumulator per cell: nc weighted sums + kernel sum
   const double d = gp.side / n, id = 1.0 / d;
   const Vec3 lo{gp.centre.x - 0.5 * gp.side, gp.centre.y - 0.5 * gp.side,
                 gp.centre.z - 0.5 * gp.side};
@@ -34,24 +37,18 @@ Grid deposit_k(const Particles& p, std::span<const double* const> fields, const 
     wrap[a] = box.periodic[a] && std::abs(gp.side - box.length[a]) <= 1e-12 * gp.side;
   const double h_floor = gp.h_floor_cells * d;
 
-  // Particle positions relative to lo, smoothing length, and first/last (unwrapped) x-plane.
-  std::vector<double> rx(ng), ry(ng), rz(ng), he(ng);
+  // Particle position relative to the cube's lower corner, and the smoothing length used.
+  auto rel = [&](std::size_t j, int a) {
+    const double xs = a == 0 ? p.x[j] : a == 1 ? p.y[j] : p.z[j];
+    return box.periodic[a] ? Box::nearest(xs - gp.centre[a], box.length[a]) + 0.5 * gp.side : xs - lo[a];
+  };
+  auto h_eff = [&](std::size_t j) { return std::max(p.gas.h[j], h_floor); };
+  // First/last (unwrapped) x-plane of each particle.
   std::vector<int> i0(ng), i1(ng);
   for (std::size_t j = 0; j < ng; ++j) {
-    const double xs[3] = {p.x[j], p.y[j], p.z[j]};
-    double r[3];
-    for (int a = 0; a < 3; ++a) {
-      const double c = gp.centre[a];
-      r[a] = box.periodic[a] ? Box::nearest(xs[a] - c, box.length[a]) + 0.5 * gp.side
-                             : xs[a] - lo[a];
-    }
-    rx[j] = r[0];
-    ry[j] = r[1];
-    rz[j] = r[2];
-    he[j] = std::max(p.gas.h[j], h_floor);
-    const double s = K::zeta * he[j];
-    i0[j] = int(std::ceil((r[0] - s) * id - 0.5));
-    i1[j] = int(std::floor((r[0] + s) * id - 0.5));
+    const double rx = rel(j, 0), s = K::zeta * h_eff(j);
+    i0[j] = int(std::ceil((rx - s) * id - 0.5));
+    i1[j] = int(std::floor((rx + s) * id - 0.5));
     if (!wrap[0]) {
       i0[j] = std::max(i0[j], 0);
       i1[j] = std::min(i1[j], n - 1);
@@ -87,9 +84,10 @@ Grid deposit_k(const Particles& p, std::span<const double* const> fields, const 
   }
 
   const std::size_t ncell = std::size_t(n) * n * n;
-  std::vector<double> acc(ncell * stride, 0.0);
-  std::vector<double> vol(ng);
-  for (std::size_t j = 0; j < ng; ++j) vol[j] = p.mass[j] / p.gas.rho[j];
+  Grid out(n, nc, gp.side, lo);
+  out.kernel_sum.assign(ncell, 0.0);
+  double* const acc = out.data.data();
+  double* const wsum = out.kernel_sum.data();
 
 #pragma omp parallel num_threads(nt)
   {
@@ -101,9 +99,11 @@ Grid deposit_k(const Particles& p, std::span<const double* const> fields, const 
       const int plane_lo = s * g, plane_hi = std::min(n, plane_lo + g);
       for (std::size_t e = off[s]; e < off[s + 1]; ++e) {
         const uint32_t j = list[e];
-        const double h = he[j], hinv = 1.0 / h, sup = K::zeta * h, sup2 = sup * sup;
-        const double pref = vol[j] * K::norm * hinv * hinv * hinv;
-        for (int c = 0; c < nc; ++c) fj[c] = fields[c][j];
+        const double h = h_eff(j), hinv = 1.0 / h, sup = K::zeta * h, sup2 = sup * sup;
+        const double pref = p.mass[j] / p.gas.rho[j] * K::norm * hinv * hinv * hinv;
+        const double mj = mult ? mult[j] : 1.0;
+        for (int c = 0; c < nc; ++c) fj[c] = mj * fields[c][j];
+        const double rxj = rel(j, 0);
         // y and z cell ranges (wrapped or clipped), with squared offsets.
         auto range = [&](double r, bool wr, std::vector<int>& idx, std::vector<double>& d2) {
           idx.clear();
@@ -119,23 +119,23 @@ Grid deposit_k(const Particles& p, std::span<const double* const> fields, const 
             d2.push_back(dd * dd);
           }
         };
-        range(ry[j], wrap[1], jy, dy2);
-        range(rz[j], wrap[2], kz, dz2);
+        range(rel(j, 1), wrap[1], jy, dy2);
+        range(rel(j, 2), wrap[2], kz, dz2);
         for (int iu = i0[j]; iu <= i1[j]; ++iu) {
           const int i = wrap[0] ? wrap_index(iu, n) : iu;
           if (i < plane_lo || i >= plane_hi) continue;
-          const double dx = (iu + 0.5) * d - rx[j], dx2 = dx * dx;
+          const double dx = (iu + 0.5) * d - rxj, dx2 = dx * dx;
           for (std::size_t b = 0; b < jy.size(); ++b) {
             const double dxy2 = dx2 + dy2[b];
             if (dxy2 >= sup2) continue;
-            double* row = acc.data() + ((std::size_t(i) * n + jy[b]) * n) * stride;
+            const std::size_t row = (std::size_t(i) * n + jy[b]) * n;
             for (std::size_t c3 = 0; c3 < kz.size(); ++c3) {
               const double r2 = dxy2 + dz2[c3];
               if (r2 >= sup2) continue;
               const double w = pref * K::f(std::sqrt(r2) * hinv);
-              double* cell = row + std::size_t(kz[c3]) * stride;
-              for (int c = 0; c < nc; ++c) cell[c] += w * fj[c];
-              cell[nc] += w;
+              const std::size_t q = row + std::size_t(kz[c3]);
+              for (int c = 0; c < nc; ++c) acc[c * ncell + q] += w * fj[c];
+              wsum[q] += w;
             }
           }
         }
@@ -143,17 +143,15 @@ Grid deposit_k(const Particles& p, std::span<const double* const> fields, const 
     }
   }
 
-  Grid out(n, nc, gp.side, lo);
-  out.kernel_sum.resize(ncell);
   std::size_t empty = 0;
 #pragma omp parallel for num_threads(nt) reduction(+ : empty) schedule(static)
   for (std::size_t q = 0; q < ncell; ++q) {
-    const double* cell = acc.data() + q * stride;
-    const double ws = cell[nc];
-    out.kernel_sum[q] = ws;
+    const double ws = wsum[q];
     if (ws == 0) ++empty;
-    const double scale = gp.interp == GridInterp::Normalised ? (ws > 0 ? 1.0 / ws : 0.0) : 1.0;
-    for (int c = 0; c < nc; ++c) out.data[c * ncell + q] = cell[c] * scale;
+    if (gp.interp == GridInterp::Normalised) {
+      const double scale = ws > 0 ? 1.0 / ws : 0.0;
+      for (int c = 0; c < nc; ++c) acc[c * ncell + q] *= scale;
+    }
   }
   out.n_empty = empty;
   return out;
@@ -165,7 +163,7 @@ Grid deposit(const Particles& p, std::span<const double* const> fields, const Gr
   if (gp.n < 1 || !(gp.side > 0)) throw std::invalid_argument("deposit: need n >= 1 and side > 0");
   if (p.gas.rho.size() < p.n_gas() || p.gas.h.size() < p.n_gas())
     throw std::invalid_argument("deposit: gas rho/h not set");
-  return kernels::with_kernel(gp.kernel, [&](auto k) { return deposit_k<decltype(k)>(p, fields, gp); });
+  return kernels::with_kernel(gp.kernel, [&](auto k) { return deposit_k<decltype(k)>(p, fields, nullptr, gp); });
 }
 
 Grid grid_scalar(const Particles& p, std::span<const double> f, const GridParams& gp) {
@@ -184,15 +182,11 @@ Grid grid_velocity(const Particles& p, VelocityWeight w, const GridParams& gp) {
     const double* fs[3] = {p.vx.data(), p.vy.data(), p.vz.data()};
     return deposit(p, fs, gp);
   }
-  std::vector<double> ux(ng), uy(ng), uz(ng);
-  for (std::size_t j = 0; j < ng; ++j) {
-    const double s = std::sqrt(p.gas.rho[j]);
-    ux[j] = s * p.vx[j];
-    uy[j] = s * p.vy[j];
-    uz[j] = s * p.vz[j];
-  }
-  const double* fs[3] = {ux.data(), uy.data(), uz.data()};
-  return deposit(p, fs, gp);
+  std::vector<double> s(ng);
+  for (std::size_t j = 0; j < ng; ++j) s[j] = std::sqrt(p.gas.rho[j]);
+  const double* fs[3] = {p.vx.data(), p.vy.data(), p.vz.data()};
+  if (gp.n < 1 || !(gp.side > 0)) throw std::invalid_argument("deposit: need n >= 1 and side > 0");
+  return kernels::with_kernel(gp.kernel, [&](auto k) { return deposit_k<decltype(k)>(p, fs, s.data(), gp); });
 }
 
 }  // namespace isph::analysis

@@ -128,7 +128,7 @@ void add_static_potential(Ctx& c, bool enabled) {
   const double fgas = std::clamp(mg / (Mcode(r200) * mf), 0.0, 0.9);
   auto counts = P.count;
   counts[1] = nd;
-  P.resize(counts);
+  P.resize(counts, Storage::Analysis);
   const double golden = std::numbers::pi * (3 - std::sqrt(5.0));
   for (std::size_t k = 0; k < nd; ++k) {
     const double target = (double(k) + 0.5) / double(nd) * Mout;
@@ -162,7 +162,9 @@ void load(Ctx& c, const Options& o, const std::string& command) {
   c.threads = o.threads > 0 ? o.threads : omp_get_max_threads();
   if (!std::filesystem::exists(o.snapshot)) throw Error(o.snapshot + ": no such snapshot file");
   const auto t0 = Clock::now();
-  c.d = an::load_dataset(o.snapshot);
+  an::LoadOptions lo;
+  lo.morton_order = true;
+  c.d = an::load_dataset(o.snapshot, lo);
   if (c.d.n_gas() == 0) throw Error(o.snapshot + ": the snapshot has no gas particles (PartType0 empty)");
   c.L = c.d.dimensionless ? "code length" : "kpc";
   c.V = c.d.dimensionless ? "code velocity" : "km/s";
@@ -190,11 +192,6 @@ void load(Ctx& c, const Options& o, const std::string& command) {
     P.vx[i] -= c.fr.bulk_velocity.x;
     P.vy[i] -= c.fr.bulk_velocity.y;
     P.vz[i] -= c.fr.bulk_velocity.z;
-  }
-  for (std::size_t i = 0; i < P.n_gas(); ++i) {
-    P.gas.vpx[i] = P.vx[i];
-    P.gas.vpy[i] = P.vy[i];
-    P.gas.vpz[i] = P.vz[i];
   }
   auto& pv = c.prov;
   pv.command = "isph analyze " + command;
@@ -613,7 +610,8 @@ void write_power_ratios(Ctx& c, const Options& o, const std::string& out) {
   pr.log_length_unit = 1;  // kpc for physical datasets
   const bool thermo = !c.d.internal_energy.empty();
   auto& P = c.d.particles;
-  if (thermo && (P.gas.pressure.empty() || !(P.gas.pressure[0] > 0))) {
+  if (thermo && (P.gas.pressure.size() < P.n_gas() || !(P.gas.pressure[0] > 0))) {
+    P.gas.pressure.resize(P.n_gas());
     for (std::size_t i = 0; i < P.n_gas(); ++i)
       P.gas.pressure[i] = (c.d.gamma - 1) * P.gas.rho[i] * c.d.internal_energy[i];
   }

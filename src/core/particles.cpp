@@ -23,16 +23,45 @@ void GasFields::resize(std::size_t n) {
   isph_fallback.resize(n, 0);
 }
 
+void GasFields::resize_analysis(std::size_t n) {
+  for (auto* v : {&h, &rho, &entropy, &alpha}) v->resize(n, 0.0);
+}
+
+namespace {
+void grow(std::vector<double>& v, std::size_t n) {
+  if (v.size() < n) v.resize(n, 0.0);
+}
+}  // namespace
+
+void GasFields::ensure_density_fields() {
+  const std::size_t n = h.size();
+  for (auto* v : {&omega, &pressure, &sound_speed}) grow(*v, n);
+  if (entropy_pred.size() < n) entropy_pred = entropy;
+}
+
+void GasFields::ensure_gradient_fields() {
+  const std::size_t n = h.size();
+  for (auto* v : {&vpx, &vpy, &vpz, &div_v, &curl_x, &curl_y, &curl_z, &balsara, &alpha_loc}) grow(*v, n);
+  for (auto& v : c) grow(v, n);
+  if (isph_fallback.size() < n) isph_fallback.resize(n, 0);
+}
+
 std::size_t Particles::offset(int type) const {
   std::size_t o = 0;
   for (int t = 0; t < type; ++t) o += count[t];
   return o;
 }
 
-void Particles::resize(const std::array<std::size_t, kNumTypes>& counts) {
+void Particles::resize(const std::array<std::size_t, kNumTypes>& counts, Storage storage) {
   count = counts;
   std::size_t n = 0;
   for (auto c : counts) n += c;
+  if (storage == Storage::Analysis) {
+    for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &mass, &potential}) v->resize(n, 0.0);
+    id.resize(n, 0);
+    gas.resize_analysis(counts[0]);
+    return;
+  }
   for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &ax, &ay, &az, &mass, &softening, &potential})
     v->resize(n, 0.0);
   id.resize(n, 0);
@@ -46,6 +75,7 @@ namespace {
 template <class T>
 void permute_range(std::vector<T>& v, std::size_t first, std::span<const uint32_t> perm,
                    std::vector<T>& tmp) {
+  if (v.empty()) return;  // not allocated (Storage::Analysis)
   tmp.resize(perm.size());
   for (std::size_t k = 0; k < perm.size(); ++k) tmp[k] = v[first + perm[k]];
   for (std::size_t k = 0; k < perm.size(); ++k) v[first + k] = tmp[k];

@@ -44,8 +44,18 @@ struct GasFields {
   std::vector<double> du_dt_cond;   // artificial conduction du/dt, eq. (22) (diagnostic)
 
   void resize(std::size_t n);
+  // Analysis storage (Storage::Analysis): only h, rho, entropy, alpha; the hydro loops allocate what
+  // else they write with these (no-ops when already sized, as in a simulation).
+  void resize_analysis(std::size_t n);
+  void ensure_density_fields();   // omega, entropy_pred, pressure, sound_speed
+  void ensure_gradient_fields();  // vpx/vpy/vpz, div_v, curl, balsara, alpha_loc, c, isph_fallback
   std::size_t size() const { return h.size(); }
 };
+
+// What Particles::resize allocates. Simulation: every field of the engine. Analysis: positions,
+// velocities, masses, potential, IDs and gas h, rho, entropy, alpha (about 100 bytes per gas particle
+// instead of about 340), for loading snapshots to analyse them.
+enum class Storage { Simulation, Analysis };
 
 struct Particles {
   // Common to all types.
@@ -71,13 +81,14 @@ struct Particles {
   std::size_t count_of(int type) const { return count[type]; }
 
   // Resizes for the given counts per type; new entries zero-initialised, gas fields sized n_gas.
-  void resize(const std::array<std::size_t, kNumTypes>& counts);
+  // Fields that `storage` leaves out stay empty.
+  void resize(const std::array<std::size_t, kNumTypes>& counts, Storage storage = Storage::Simulation);
   Vec3 pos(std::size_t i) const { return {x[i], y[i], z[i]}; }
   Vec3 vel(std::size_t i) const { return {vx[i], vy[i], vz[i]}; }
   Vec3 acc(std::size_t i) const { return {ax[i], ay[i], az[i]}; }
 
   // Reorders particles [first, first+perm.size()) so that new slot k holds old particle
-  // first+perm[k]. The permutation must stay within one type's range.
+  // first+perm[k] (every allocated field). The permutation must stay within one type's range.
   void permute(std::size_t first, std::span<const uint32_t> perm);
 };
 

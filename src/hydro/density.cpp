@@ -180,6 +180,7 @@ void compute_density(Particles& p, const NeighbourQuery& query, std::span<const 
                      const HydroParams& hp, HydroStats& stats) {
   for (uint32_t i : active)
     if (i >= p.n_gas()) throw std::out_of_range("compute_density: active index is not gas");
+  p.gas.ensure_density_fields();
   kernels::with_kernel(hp.kernel, [&](auto k) {
     density_loop<decltype(k)>(p, query, active, hp, stats);
   });

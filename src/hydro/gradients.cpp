@@ -154,6 +154,8 @@ void compute_gradients(Particles& p, const tree::NeighbourList& nl,
                        HydroStats& stats) {
   if (nl.size() != active.size())
     throw std::invalid_argument("compute_gradients: one neighbour list per active particle");
+  p.gas.ensure_density_fields();  // reads P and c
+  p.gas.ensure_gradient_fields();
   with_kernel_and_scheme(hp, [&](auto k, auto s) {
     gradient_loop<decltype(k), decltype(s)>(p, nl, active, hp, stats);
   });

@@ -121,6 +121,7 @@ void write_field(const Group& g, const FieldDef& f, Particles& p, std::size_t of
 
 template <class T>
 void read_field(const Group& g, const FieldDef& f, Particles& p, std::size_t off, std::size_t n) {
+  if (static_cast<std::vector<T>*>(f.column(p, 0))->empty()) return;  // not allocated: not wanted
   const std::vector<T> buf = g.read_dataset<T>(f.name, n, f.ncomp);
   for (int c = 0; c < f.ncomp; ++c) {
     auto& col = *static_cast<std::vector<T>*>(f.column(p, c));
@@ -333,7 +334,7 @@ void write_snapshot(const std::string& path, const Particles& pc, const Snapshot
 }
 
 // =============================================================================================
-Particles read_snapshot(const std::string& path, SnapshotMeta* meta_out) {
+Particles read_snapshot(const std::string& path, SnapshotMeta* meta_out, Storage storage) {
   const File f = File::open_read(path);
   const Header hd = read_header(f);
   if (hd.num_files != 1)
@@ -371,7 +372,7 @@ Particles read_snapshot(const std::string& path, SnapshotMeta* meta_out) {
   Particles p;
   std::array<std::size_t, kNumTypes> counts{};
   for (int k = 0; k < kNumTypes; ++k) counts[k] = hd.this_file[k];
-  p.resize(counts);
+  p.resize(counts, storage);
   p.time = is.read_attr<double>("particles_time");
   const auto per = is.read_attr_array<int32_t>("periodic");
   const auto len = is.read_attr_array<double>("box_length");
@@ -387,16 +388,18 @@ Particles read_snapshot(const std::string& path, SnapshotMeta* meta_out) {
     for (const FieldDef& fd : field_table()) {
       if (fd.gas_only && k != 0) continue;
       dispatch(fd.kind, [&](auto tag) { read_field<decltype(tag)>(g, fd, p, off, n); });
-      if (fd.kind == Kind::F64)
+      if (fd.kind == Kind::F64 && !static_cast<std::vector<double>*>(fd.column(p, 0))->empty())
         for (int c = 0; c < fd.ncomp; ++c)
           check_finite(path, g.child_path(fd.name).substr(1),
                        *static_cast<std::vector<double>*>(fd.column(p, c)), off, n, p);
     }
   }
-  p.gas.vpx.assign(p.vx.begin(), p.vx.begin() + p.n_gas());
-  p.gas.vpy.assign(p.vy.begin(), p.vy.begin() + p.n_gas());
-  p.gas.vpz.assign(p.vz.begin(), p.vz.begin() + p.n_gas());
-  p.gas.entropy_pred = p.gas.entropy;
+  if (storage == Storage::Simulation) {
+    p.gas.vpx.assign(p.vx.begin(), p.vx.begin() + p.n_gas());
+    p.gas.vpy.assign(p.vy.begin(), p.vy.begin() + p.n_gas());
+    p.gas.vpz.assign(p.vz.begin(), p.vz.begin() + p.n_gas());
+    p.gas.entropy_pred = p.gas.entropy;
+  }
   validate(path, p, true);
   if (meta_out) *meta_out = std::move(meta);
   return p;

@@ -43,7 +43,8 @@ void write_snapshot(const std::string& path, const Particles& p, const SnapshotM
 
 // Restart: restores every field write_snapshot wrote, bit for bit (velocities predicted =
 // velocities, entropy_pred = entropy). Requires the ISPH group. `meta` may be null.
-Particles read_snapshot(const std::string& path, SnapshotMeta* meta);
+// Storage::Analysis reads only the fields that storage holds (see core/particles.hpp).
+Particles read_snapshot(const std::string& path, SnapshotMeta* meta, Storage storage = Storage::Simulation);
 
 struct ReadOptions {
   std::optional<Vec3> box_size;  // overrides Header BoxSize
