@@ -16,6 +16,7 @@
 // are string attributes of the root group, plus "isph_command".
 // Both writers are atomic (write path.tmp.<pid>, then rename): a failed run leaves no partial file.
 #include <cstdint>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,10 +39,11 @@ struct CsvColumn {
 // Throws isph::Error when the columns differ in length, a name is empty or has a comma.
 void write_csv(const std::string& path, const Provenance& prov, const std::vector<CsvColumn>& cols);
 
+// One per-particle dataset; the arrays are views (the caller keeps them alive until written).
 struct H5Field {
   std::string name, unit;
-  std::vector<double> values;          // n * ncomp (row-major)
-  std::vector<int32_t> ivalues;        // used instead when non-empty (integer fields)
+  std::span<const double> values;      // n * ncomp (row-major)
+  std::span<const int32_t> ivalues;    // used instead when non-empty (integer fields)
   std::size_t ncomp = 1;
 };
 

@@ -434,7 +434,7 @@ void write_filter(Ctx& c, const std::string& method, const std::string& out, con
   std::vector<an::H5Field> f{{"H", c.L, r.H, {}, 1},
                              {"dv", c.V, r.dv, {}, 1},
                              {"vmean", c.V, vm, {}, 3},
-                             {"iterations", "-", {}, std::vector<int32_t>(r.iterations.begin(), r.iterations.end()), 1},
+                             {"iterations", "-", {}, r.iterations, 1},
                              {"converged", "-", {}, conv, 1},
                              {"shock_limited", "-", {}, lim, 1},
                              {"r_r200", "-", rr, {}, 1}};

@@ -71,30 +71,42 @@ Selection select_cube(const Particles& P, const FilterParams& p) {
   s.L = p.cube_side_r200 * p.r200;
   const double half = 0.5 * s.L;
   const std::size_t ng = P.n_gas();
-  std::vector<uint32_t> g;
-  std::vector<double> x, y, z;
-  for (std::size_t i = 0; i < ng; ++i) {
+  // Filled in selection order, then reordered along the Morton curve in place (one temporary
+  // array at a time: the selection is the filters' largest allocation).
+  auto inside = [&](std::size_t i) {
     const Vec3 d = P.box.separation(P.pos(i), p.centre);
-    if (std::fabs(d.x) > half || std::fabs(d.y) > half || std::fabs(d.z) > half) continue;
-    g.push_back(static_cast<uint32_t>(i));
-    x.push_back(d.x + half);
-    y.push_back(d.y + half);
-    z.push_back(d.z + half);
+    return std::fabs(d.x) <= half && std::fabs(d.y) <= half && std::fabs(d.z) <= half;
+  };
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < ng; ++i) n += inside(i);
+  s.gidx.reserve(n);
+  for (auto* v : {&s.x, &s.y, &s.z}) v->reserve(n);
+  for (std::size_t i = 0; i < ng; ++i) {
+    if (!inside(i)) continue;
+    const Vec3 d = P.box.separation(P.pos(i), p.centre);
+    s.gidx.push_back(static_cast<uint32_t>(i));
+    s.x.push_back(d.x + half);
+    s.y.push_back(d.y + half);
+    s.z.push_back(d.z + half);
   }
-  const std::size_t n = g.size();
   Box open;
   open.length = {s.L, s.L, s.L};
-  const std::vector<uint32_t> perm = n ? tree::morton_order(x.data(), y.data(), z.data(), n, open)
+  const std::vector<uint32_t> perm = n ? tree::morton_order(s.x.data(), s.y.data(), s.z.data(), n, open)
                                        : std::vector<uint32_t>{};
-  s.gidx.resize(n);
-  for (auto* v : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz, &s.m, &s.h}) v->resize(n);
+  {
+    std::vector<double> t(n);
+    for (auto* v : {&s.x, &s.y, &s.z}) {
+      for (std::size_t k = 0; k < n; ++k) t[k] = (*v)[perm[k]];
+      v->swap(t);
+    }
+    std::vector<uint32_t> gi(n);
+    for (std::size_t k = 0; k < n; ++k) gi[k] = s.gidx[perm[k]];
+    s.gidx.swap(gi);
+  }
+  for (auto* v : {&s.vx, &s.vy, &s.vz, &s.m, &s.h}) v->resize(n);
   s.h_min = n ? std::numeric_limits<double>::infinity() : 0.0;
   for (std::size_t k = 0; k < n; ++k) {
-    const uint32_t o = perm[k], i = g[o];
-    s.gidx[k] = i;
-    s.x[k] = x[o];
-    s.y[k] = y[o];
-    s.z[k] = z[o];
+    const uint32_t i = s.gidx[k];
     s.vx[k] = P.vx[i];
     s.vy[k] = P.vy[i];
     s.vz[k] = P.vz[i];
