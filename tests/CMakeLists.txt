@@ -45,6 +45,7 @@ add_test(NAME yt_grid_compare
           ${PROJECT_BINARY_DIR}/yt_grid_snapshot.hdf5 ${PROJECT_BINARY_DIR}/yt_grid_ 32)
 set_tests_properties(yt_grid_compare PROPERTIES FIXTURES_REQUIRED yt_grid_snapshot TIMEOUT 600)
 isph_test(test_shocks LIBS isph_lib)
+isph_test(validate_shocks LIBS isph_lib)
 isph_test(test_profiles LIBS isph_analysis)
 isph_test(test_analysis_load LIBS isph_analysis)
 isph_test(validate_engine LIBS isph_integrate)
