@@ -7,6 +7,7 @@
 #include <numbers>
 #include <regex>
 
+#include "cosmology/background.hpp"
 #include "core/error.hpp"
 #include "io/hdf5.hpp"
 #include "io/snapshot.hpp"
@@ -502,8 +503,7 @@ double hubble_e(const Dataset& d) {
                   std::to_string(d.redshift) + ")");
     return 1.0;
   }
-  const double zp = 1 + d.redshift;
-  return std::sqrt(d.omega_m * zp * zp * zp + d.omega_lambda);
+  return cosmology::expansion_rate(d.omega_m, d.omega_lambda, 1 / (1 + d.redshift));
 }
 
 double critical_density(const Dataset& d) {

@@ -23,6 +23,11 @@ struct Parameters {
   void validate() const;
 };
 
+// E(a) = sqrt(Omega_m a^-3 + Omega_L) for any pair of Omegas (no curvature term): the one
+// implementation, used by Background and by snapshot analysis (analysis::hubble_e), which must
+// also accept headers that are not flat.
+double expansion_rate(double omega_m, double omega_lambda, double a);
+
 class Background {
  public:
   // h0: Hubble constant in code units of 1/time. `powers`: the p of dt_integral to tabulate.
@@ -59,6 +64,9 @@ class Background {
     std::vector<double> cumulative;
   };
   std::vector<Table> tables_;
+  double growth_norm_ = 1;  // E(1) * Heath integral to a = 1, so that D(1) = 1
+  double heath_integral(double a) const;  // ∫_0^a da' / (a' E(a'))^3
+  double integrand(double a, double p) const;  // dt / a^p per d ln a = a^-p / H(a)
 };
 
 }  // namespace isph::cosmology
