@@ -63,3 +63,4 @@ add_test(NAME yt_load_run_sod
 set_tests_properties(yt_load_run_sod PROPERTIES FIXTURES_REQUIRED yt_run TIMEOUT 600)
 # ---- cosmology: background, power spectrum, mass functions; cosmological and zoom-in ICs ----
 isph_test(test_cosmology LIBS isph_cosmology)
+isph_test(test_cosmo_ics LIBS isph_ics isph_analysis)
