@@ -64,3 +64,4 @@ set_tests_properties(yt_load_run_sod PROPERTIES FIXTURES_REQUIRED yt_run TIMEOUT
 # ---- cosmology: background, power spectrum, mass functions; cosmological and zoom-in ICs ----
 isph_test(test_cosmology LIBS isph_cosmology)
 isph_test(test_cosmo_ics LIBS isph_ics isph_analysis)
+isph_test(test_zoom LIBS isph_ics)

@@ -331,6 +331,7 @@ void write_snapshot(const std::string& path, const Particles& pc, const Snapshot
       h.write_attr<int32_t>(flag, 0);
     h.write_attr<int32_t>("Flag_DoublePrecision", 1);
     h.write_attr_string("Code", kCodeVersion);
+    for (const auto& [name, v] : meta.extra_header) h.write_attr_array<double>(name, v);
 
     // GADGET-4 keeps the unit system in "Parameters" (h-free: lengths are UnitLength_in_cm / h).
     const Group par = root.create_group("Parameters");

@@ -14,6 +14,8 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/initial_conditions.hpp"
 #include "core/particles.hpp"
@@ -35,6 +37,8 @@ struct SnapshotMeta {
   double t_begin = 0;
   bool comoving = false;
   double gamma = 5.0 / 3.0;  // adiabatic index: InternalEnergy = A rho^(gamma-1) / (gamma-1)
+  // Additional Header attributes (name -> doubles), e.g. "ZoomCentre" of zoom-in ICs, "Omega_b".
+  std::vector<std::pair<std::string, std::vector<double>>> extra_header;
 };
 
 // Atomic: writes path + ".tmp.<pid>", flushes and closes it, then renames it onto `path`.
