@@ -65,3 +65,8 @@ set_tests_properties(yt_load_run_sod PROPERTIES FIXTURES_REQUIRED yt_run TIMEOUT
 isph_test(test_cosmology LIBS isph_cosmology)
 isph_test(test_cosmo_ics LIBS isph_ics isph_analysis)
 isph_test(test_zoom LIBS isph_ics)
+add_test(NAME test_zoom_fixture COMMAND test_zoom --gtest_filter=Zoom.EnclosesTheHaloAndHasTheMeanDensity)
+set_tests_properties(test_zoom_fixture PROPERTIES FIXTURES_SETUP zoom_parent)
+add_test(NAME test_cli_cosmo
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_cosmo.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_cli_cosmo PROPERTIES FIXTURES_REQUIRED zoom_parent TIMEOUT 600)

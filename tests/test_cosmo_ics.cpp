@@ -285,3 +285,38 @@ TEST(BoxIcs, InputErrors) {
   sp.max_memory_gb = 0.1;
   EXPECT_THROW(lpt_displacements(cosmology::PowerSpectrum{cosmology::Parameters{}}, sp, {LptPoints{}}), Error);
 }
+
+#include "analysis/dataset.hpp"
+#include "ics/zoom.hpp"
+#include "io/snapshot.hpp"
+
+TEST(BoxIcs, FileReadableByTheEngineAndTheAnalysis) {
+  const Schema& s = box_ics_schema();
+  const Config cfg = Config::load_string("[box]\nn = 16\nsize = 50\ngas = true\nseed = 3\n", "box.toml", s);
+  const BoxParams p = box_params_from_config(cfg);
+  const BoxIcs r = make_box_ics(p);
+  const std::string path = std::string(ISPH_BINARY_DIR) + "/test_box_ics.hdf5";
+  write_cosmological_ics(path, r.ics, p.cosmo, r.a, p.gamma, cfg.to_toml());
+  // The engine's reader: GADGET units unchanged.
+  const InitialConditions ic = read_initial_conditions(path);
+  ASSERT_EQ(ic.particles.size(), r.ics.particles.size());
+  EXPECT_EQ(ic.particles.x, r.ics.particles.x);
+  EXPECT_EQ(ic.particles.id, r.ics.particles.id);
+  EXPECT_TRUE(ic.particles.box.periodic[0]);
+  EXPECT_DOUBLE_EQ(ic.particles.box.length[0], 50000.0);
+  EXPECT_NEAR(ic.internal_energy[0], r.ics.internal_energy[0], 1e-12 * r.ics.internal_energy[0]);
+  // The analysis: physical kpc, Msun, km/s at a = 1/50; the TOML used is in the file.
+  const analysis::Dataset d = analysis::load_dataset(path);
+  EXPECT_TRUE(d.cosmological);
+  EXPECT_NEAR(d.a, 1 / 50.0, 1e-14);
+  EXPECT_NEAR(d.redshift, 49.0, 1e-9);
+  EXPECT_NEAR(d.omega_m, 0.3, 1e-14);
+  EXPECT_NEAR(d.particles.x[5], r.ics.particles.x[5] * r.a / 0.7, 1e-9 * d.particles.x[5]);
+  EXPECT_NEAR(d.particles.vx[5], r.ics.particles.vx[5] * std::sqrt(r.a), 1e-9 * std::abs(d.particles.vx[5]));
+  EXPECT_NEAR(d.particles.mass[5], r.ics.particles.mass[5] * 1e10 / 0.7, 1e-6 * d.particles.mass[5]);
+  SnapshotMeta meta;
+  read_snapshot(path, &meta);
+  const Config back = Config::load_string(meta.used_parameters, path, s);
+  EXPECT_EQ(back.get_int("box.n"), 16);
+  EXPECT_EQ(back.get_int("box.seed"), 3);
+}

@@ -10,6 +10,8 @@
 #include "core/config.hpp"
 #include "core/error.hpp"
 #include "ics/cluster.hpp"
+#include "ics/cosmological.hpp"
+#include "ics/zoom.hpp"
 #include "io/snapshot.hpp"
 
 namespace {
@@ -63,6 +65,21 @@ int run_cluster(const IcsArgs& a) {
   return 0;
 }
 
+// `isph ics box`: Gaussian random field ICs of a periodic box (ics/cosmological.hpp).
+int run_box(const IcsArgs& a) {
+  auto cfg = isph::Config::load_file(a.file, isph::ics::box_ics_schema(), a.overrides);
+  const auto par = isph::ics::box_params_from_config(cfg);
+  const auto r = isph::ics::make_box_ics(par);
+  isph::ics::write_cosmological_ics(a.out, r.ics, par.cosmo, r.a, par.gamma, cfg.to_toml());
+  std::printf("isph ics box: %s\n", r.ics.description.c_str());
+  std::printf("  a = %.6g, D(a) = %.6g, f(a) = %.6g, H(a) = %.6g km/s per kpc/h\n", r.a, r.growth, r.growth_rate,
+              r.hubble_a);
+  std::printf("  m_dm = %.6g, m_gas = %.6g (1e10 Msun/h); rms DM displacement %.6g kpc/h (spacing %.6g)\n", r.m_dm,
+              r.m_gas, r.rms_displacement, 1000 * par.box / par.n);
+  std::printf("  wrote %s\n", a.out.c_str());
+  return 0;
+}
+
 isph::app::Registrar reg([](CLI::App& app) {
   auto* ics = app.add_subcommand("ics", "Generate initial conditions");
   ics->require_subcommand(1);
@@ -72,6 +89,12 @@ isph::app::Registrar reg([](CLI::App& app) {
   cl->add_option("--out", args->out, "output GADGET-layout HDF5 file")->required();
   cl->add_option("--set", args->overrides, "override a parameter: section.key=value (repeatable)");
   isph::app::set_runner(cl, [args] { return run_cluster(*args); });
+  auto bargs = std::make_shared<IcsArgs>();
+  auto* bx = ics->add_subcommand("box", "Cosmological box: Gaussian random field, Zel'dovich or 2LPT");
+  bx->add_option("config", bargs->file, "ICs parameter file (TOML: [cosmology], [box])")->required();
+  bx->add_option("--out", bargs->out, "output GADGET-layout HDF5 file")->required();
+  bx->add_option("--set", bargs->overrides, "override a parameter: section.key=value (repeatable)");
+  isph::app::set_runner(bx, [bargs] { return run_box(*bargs); });
   isph::app::set_runner(ics, [ics] { return isph::app::run_selected(*ics); });
 });
 
