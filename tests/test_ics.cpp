@@ -12,6 +12,8 @@
 #include "core/error.hpp"
 #include "ics/arrangement.hpp"
 #include "ics/cluster.hpp"
+#include "ics/cosmological.hpp"
+#include "ics/zoom.hpp"
 #include "ics/problems.hpp"
 
 using namespace isph;
@@ -339,6 +341,14 @@ TEST(Ics, ExamplesValidate) {
     SCOPED_TRACE(e.path().string());
     if (e.path().stem().string().ends_with("_ics")) {  // parameters of `isph ics cluster`
       EXPECT_NO_THROW(Config::load_file(e.path().string(), cluster_ics_schema()));
+      continue;
+    }
+    if (e.path().stem().string().starts_with("box_")) {  // `isph ics box`
+      EXPECT_NO_THROW(box_params_from_config(Config::load_file(e.path().string(), box_ics_schema())));
+      continue;
+    }
+    if (e.path().stem().string().starts_with("zoom_")) {  // `isph zoom`
+      EXPECT_NO_THROW(zoom_params_from_config(Config::load_file(e.path().string(), zoom_schema()), 0));
       continue;
     }
     const Config cfg = Config::load_file(e.path().string(), run_schema(),
