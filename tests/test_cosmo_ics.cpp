@@ -320,3 +320,48 @@ TEST(BoxIcs, FileReadableByTheEngineAndTheAnalysis) {
   EXPECT_EQ(back.get_int("box.n"), 16);
   EXPECT_EQ(back.get_int("box.seed"), 3);
 }
+
+// Sign and size of the second-order term: the skewness S3 = <delta^3> / <delta^2>^2 of the
+// density is 4 (+ smoothing term) in the Zel'dovich approximation and 34/7 (+ the same term) in
+// second-order theory (Bernardeau et al. 2002), so 2LPT must raise S3 by ~6/7 on one realisation.
+TEST(BoxIcs, SecondOrderRaisesTheSkewnessBySixSevenths) {
+  auto s3 = [](int lpt) {
+    BoxParams p = small_box(32, 200, lpt);
+    p.z_start = 9;
+    const BoxIcs r = make_box_ics(p);
+    const Particles& P = r.ics.particles;
+    const int n = 32;
+    const double dx = 2e5 / n;
+    std::vector<double> rho(std::size_t(n) * n * n, 0.0);
+    for (std::size_t i = 0; i < P.size(); ++i) {  // CIC, periodic
+      const double u[3] = {P.x[i] / dx, P.y[i] / dx, P.z[i] / dx};
+      int i0[3];
+      double f[3];
+      for (int c = 0; c < 3; ++c) {
+        i0[c] = int(std::floor(u[c]));
+        f[c] = u[c] - i0[c];
+      }
+      for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b)
+          for (int c = 0; c < 2; ++c) {
+            const std::size_t idx = (std::size_t((i0[0] + a + n) % n) * n + std::size_t((i0[1] + b + n) % n)) * n +
+                                    std::size_t((i0[2] + c + n) % n);
+            rho[idx] += (a ? f[0] : 1 - f[0]) * (b ? f[1] : 1 - f[1]) * (c ? f[2] : 1 - f[2]);
+          }
+    }
+    double m2 = 0, m3 = 0;
+    for (double v : rho) {
+      const double d = v - 1;
+      m2 += d * d;
+      m3 += d * d * d;
+    }
+    m2 /= double(rho.size());
+    m3 /= double(rho.size());
+    std::printf("  lpt %d: sigma = %.4f, S3 = %.4f\n", lpt, std::sqrt(m2), m3 / (m2 * m2));
+    return m3 / (m2 * m2);
+  };
+  const double d = s3(2) - s3(1);
+  std::printf("  S3(2LPT) - S3(1LPT) = %.4f (second-order theory: 6/7 = 0.857)\n", d);
+  EXPECT_GT(d, 0.5);
+  EXPECT_LT(d, 1.2);
+}

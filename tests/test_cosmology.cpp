@@ -60,16 +60,24 @@ TEST(Background, GrowthMatchesOdeSolution) {
   }
   gsl_odeiv2_driver_free(d);
   const double norm = pts[5].second;  // D(1)
-  for (auto [at, D] : pts) EXPECT_NEAR(bg.growth(at), D / norm, 1e-6 * D / norm) << "a = " << at;
+  double maxrel = 0;
+  for (auto [at, D] : pts) {
+    EXPECT_NEAR(bg.growth(at), D / norm, 1e-6 * D / norm) << "a = " << at;
+    maxrel = std::max(maxrel, std::abs(bg.growth(at) / (D / norm) - 1));
+  }
+  std::printf("  max |D_Heath / D_ODE - 1| = %.2e; D(1/50) = %.7f\n", maxrel, bg.growth(0.02));
   EXPECT_NEAR(bg.growth(1.0), 1.0, 1e-14);
 }
 
 TEST(Background, GrowthRateCloseToOmegaM055) {
   Background bg(Parameters{}, 0.1);
+  double maxrel = 0;
   for (double a : {0.02, 0.1, 0.5, 0.8, 1.0}) {  // (the fit degrades to 6% at a = 2, Omega_m(a) = 0.05)
     const double approx = std::pow(bg.omega_m_of(a), 0.55);
+    maxrel = std::max(maxrel, std::abs(bg.growth_rate(a) / approx - 1));
     EXPECT_NEAR(bg.growth_rate(a), approx, 0.01 * approx) << "a = " << a;
   }
+  std::printf("  max |f / Omega_m(a)^0.55 - 1| (a <= 1) = %.2e, f(1) = %.6f\n", maxrel, bg.growth_rate(1.0));
   // Exact derivative of ln D by central differences.
   for (double a : {0.05, 0.6}) {
     const double e = 1e-4;
@@ -88,6 +96,7 @@ TEST(Background, CosmicTimeClosedForm) {
            std::asinh(std::sqrt(p.omega_lambda / p.omega_m) * std::pow(a, 1.5));
   };
   for (double a : {0.02, 0.5, 1.0}) EXPECT_NEAR(bg.time_of(a), closed(a), 1e-10 * closed(a));
+  std::printf("  t(a=1) = %.12g (closed form %.12g), rel diff %.1e\n", bg.time_of(1.0), closed(1.0), bg.time_of(1.0) / closed(1.0) - 1);
   // E, Omega_m(a), rho_c
   EXPECT_NEAR(bg.E(0.5), std::sqrt(0.3 * 8 + 0.7), 1e-14);
   EXPECT_NEAR(bg.omega_m_of(1.0), 0.3, 1e-14);
@@ -97,12 +106,15 @@ TEST(Background, CosmicTimeClosedForm) {
 TEST(Background, DtIntegralMatchesDirectQuadrature) {
   Parameters p;
   Background bg(p, 0.1, {1.0, 2.0});
+  double worst = 0;
   for (double pw : {1.0, 2.0, 3.0, 0.5}) {
     for (auto [a0, a1] : std::vector<std::pair<double, double>>{{0.02, 0.021}, {0.02, 1.0}, {0.3, 0.3001}, {0.9, 0.5}}) {
       const double ref = quad([&](double a) { return 1 / (std::pow(a, 1 + pw) * bg.H(a)); }, a0, a1);
       EXPECT_NEAR(bg.dt_integral(a0, a1, pw), ref, 1e-10 * std::abs(ref)) << "p = " << pw << " a0 = " << a0 << " a1 = " << a1;
+      worst = std::max(worst, std::abs(bg.dt_integral(a0, a1, pw) / ref - 1));
     }
   }
+  std::printf("  dt_integral vs direct quadrature: max rel diff %.2e\n", worst);
   // p = 0 outside the table: plain cosmic time.
   EXPECT_NEAR(bg.dt_integral(0.1, 1.0, 0.0), bg.time_of(1.0) - bg.time_of(0.1), 1e-10 * bg.time_of(1.0));
 }
@@ -169,6 +181,7 @@ TEST(PowerSpectrum, Sigma8RecoveredByIndependentQuadrature) {
     }
     s *= dx / 3;
     EXPECT_NEAR(std::sqrt(s), 0.9, 0.9e-6);
+    std::printf("  sigma_8 by Simpson: %.9f (%s)\n", std::sqrt(s), t == Transfer::EisensteinHu ? "BAO" : "no-wiggle");
     EXPECT_NEAR(ps.sigma_R(8.0), 0.9, 1e-9);
   }
 }
@@ -190,6 +203,8 @@ TEST(PowerSpectrum, TransferLimitsAndWiggles) {
     if (prev != 0 && r * prev < 0) ++sign_changes;
     prev = r;
   }
+  std::printf("  wiggle / no-wiggle: %d sign changes of T/T_nw - 1 in 0.03-0.3 h/Mpc, max |dev| %.4f; "
+              "s = %.3f Mpc (eq. 6) vs %.3f Mpc (fit, eq. 26)\n", sign_changes, maxdev, w.sound_horizon(), w.sound_horizon_fit());
   EXPECT_GE(sign_changes, 4);  // at least two full oscillations
   EXPECT_GT(maxdev, 0.01);
   EXPECT_LT(maxdev, 0.15);
@@ -202,6 +217,7 @@ TEST(PowerSpectrum, TransferLimitsAndWiggles) {
 TEST(MassFunction, ShethTormenNormalisation) {
   const double I = quad(sheth_tormen_f_nu, 0.0, 50.0);
   EXPECT_NEAR(I, 1.0, 2e-4);  // A = 0.3222 published to 4 digits
+  std::printf("  Sheth-Tormen ∫ f(nu) dnu = %.7f\n", I);
   // Exact normalisation constant: A = 1 / (1 + 2^-p Gamma(1/2 - p) / sqrt(pi)).
   const double A = 1 / (1 + std::pow(2.0, -0.3) * std::tgamma(0.2) / std::sqrt(std::numbers::pi));
   EXPECT_NEAR(I * A / 0.3222, 1.0, 1e-9);
@@ -219,6 +235,7 @@ TEST(MassFunction, DnDlnMIntegralEqualsNuIntegral) {
   const double nu1 = kDeltaC / ps.sigma_M(M1), nu2 = kDeltaC / ps.sigma_M(M2);
   const double rhs = quad(sheth_tormen_f_nu, nu1, nu2);
   EXPECT_NEAR(lhs, rhs, 1e-6 * rhs);
+  std::printf("  mass fraction 1e13-1e15 Msun/h: via dn/dlnM %.9f, via f(nu) %.9f\n", lhs, rhs);
   // Redshift: sigma scales with D.
   EXPECT_NEAR(dn_dlnM(ps, bg, 1e14, 0.5, MassFunction::ShethTormen) * 1e14 / ps.rho_mean(),
               sheth_tormen_f_sigma(bg.growth(0.5) * ps.sigma_M(1e14)) * std::abs(ps.dlnsigma_dlnM(1e14)), 1e-12);
@@ -274,5 +291,6 @@ TEST(MassFunction, TinkerTableAndFit) {
   PowerSpectrum ps(Parameters{});
   const double st = dn_dlnM(ps, bg, 1e14, 1.0, MassFunction::ShethTormen);
   const double tk = dn_dlnM(ps, bg, 1e14, 1.0, MassFunction::Tinker08, 200);
+  std::printf("  dn/dlnM(1e14 Msun/h, z = 0): ST %.4e, Tinker(200m) %.4e (h/Mpc)^3\n", st, tk);
   EXPECT_NEAR(tk / st, 1.0, 0.3);
 }
