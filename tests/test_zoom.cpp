@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <numbers>
 
+#include <unistd.h>
+
 #include "core/error.hpp"
 #include "cosmology/background.hpp"
 #include "io/hdf5.hpp"
@@ -33,7 +35,10 @@ std::string box_toml(int n, double L, uint64_t seed) {
 
 void write_halos(const std::string& path, const std::vector<Vec3>& c, const std::vector<double>& r, const std::vector<double>& m,
                  double box_kpc, double h) {
-  h5::File f = h5::File::create(path);
+  // Written to a temporary and renamed: ctest runs the Zoom tests in parallel processes that all
+  // (re)write these identical fixture files.
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  h5::File f = h5::File::create(tmp);
   const h5::Group g = f.root().create_group("Halos");
   std::vector<double> cc, rp;
   for (const Vec3& v : c) cc.insert(cc.end(), {v.x, v.y, v.z});
@@ -46,6 +51,7 @@ void write_halos(const std::string& path, const std::vector<Vec3>& c, const std:
   g.write_attr<double>("HubbleParam", h);
   g.write_attr<double>("BoxSize", box_kpc);
   f.close();
+  std::filesystem::rename(tmp, path);
 }
 
 const Parent& parent() {
