@@ -265,3 +265,37 @@ TEST(Zoom, WrittenFileIsReadable) {
   EXPECT_EQ(zc[0], z.centre.x);
   EXPECT_EQ(f.root().open_group("Header").read_attr<double>("BoxSize"), 0.0);
 }
+
+// A halo at the box corner: its zoom region wraps around the periodic parent box.
+TEST(Zoom, RegionAcrossThePeriodicBoundary) {
+  const std::string cat = parent().dir + "/halos_corner.hdf5";
+  // Centre on the z = 0 particle nearest to the corner (0, 0, 0).
+  const InitialConditions snap = read_initial_conditions(parent().snap);
+  const Particles& S = snap.particles;
+  std::size_t best = 0;
+  double bd = 1e300;
+  for (std::size_t i = 0; i < S.size(); ++i) {
+    const double d = norm(S.box.separation({S.x[i], S.y[i], S.z[i]}, {0, 0, 0}));
+    if (d < bd) bd = d, best = i;
+  }
+  write_halos(cat, {{S.x[best], S.y[best], S.z[best]}}, {4000.0}, {1e14}, 1e5, 0.7);
+  ZoomParams zp = zoom_params();
+  zp.halos = cat;
+  const ZoomResult z = make_zoom_ics(zp);
+  std::printf("  %s; centre (%.1f %.1f %.1f) kpc/h, traced %zu\n", z.ics.description.c_str(), z.centre.x, z.centre.y,
+              z.centre.z, z.traced.size());
+  ASSERT_FALSE(z.traced.empty());
+  double edge = 1e300;  // distance of the zoom centre to the nearest box face
+  for (int c = 0; c < 3; ++c) edge = std::min({edge, z.centre[c], 1e5 - z.centre[c]});
+  ASSERT_LT(edge, 500 * z.lc) << "the test needs a sphere that crosses the box boundary";
+  for (const Vec3& t : z.traced) EXPECT_LT(norm(t), 500 * z.lc);
+  const Particles& Q = z.ics.particles;
+  double mf = 0;
+  for (std::size_t i = 0; i < Q.offset(2); ++i) mf += Q.mass[i];
+  const double rho = cosmology::PowerSpectrum{parent().box.cosmo}.rho_mean() / 1e10, rs = 0.5 * z.lc;
+  EXPECT_NEAR(mf / (rho * 4 * std::numbers::pi / 3 * rs * rs * rs), 1.0, 0.03);
+  // Positions stay within the region (no box-length jumps from the wrap).
+  double dmax = 0;
+  for (std::size_t i = 0; i < Q.size(); ++i) dmax = std::max(dmax, std::max({std::abs(Q.x[i]), std::abs(Q.y[i]), std::abs(Q.z[i])}));
+  EXPECT_LT(dmax, 1000 * z.lc * 1.1);
+}
