@@ -62,3 +62,12 @@ set_tests_properties(yt_run_sod PROPERTIES FIXTURES_SETUP yt_run)
 add_test(NAME yt_load_run_sod
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/yt_load_run.py ${PROJECT_BINARY_DIR}/yt_run_sod/snapshot_000.hdf5)
 set_tests_properties(yt_load_run_sod PROPERTIES FIXTURES_REQUIRED yt_run TIMEOUT 600)
+# ---- cosmology: background, power spectrum, mass functions; cosmological and zoom-in ICs ----
+isph_test(test_cosmology LIBS isph_cosmology)
+isph_test(test_cosmo_ics LIBS isph_ics isph_analysis)
+isph_test(test_zoom LIBS isph_ics)
+add_test(NAME test_zoom_fixture COMMAND test_zoom --gtest_filter=Zoom.EnclosesTheHaloAndHasTheMeanDensity)
+set_tests_properties(test_zoom_fixture PROPERTIES FIXTURES_SETUP zoom_parent)
+add_test(NAME test_cli_cosmo
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_cosmo.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_cli_cosmo PROPERTIES FIXTURES_REQUIRED zoom_parent TIMEOUT 600)
