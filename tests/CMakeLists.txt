@@ -61,3 +61,9 @@ set_tests_properties(yt_run_sod PROPERTIES FIXTURES_SETUP yt_run)
 add_test(NAME yt_load_run_sod
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/yt_load_run.py ${PROJECT_BINARY_DIR}/yt_run_sod/snapshot_000.hdf5)
 set_tests_properties(yt_load_run_sod PROPERTIES FIXTURES_REQUIRED yt_run TIMEOUT 600)
+# Halo finding (src/halos): FoF vs brute force, SO on NFW halos, the GADGET-4 catalogue, and
+# `isph halos` end to end.
+isph_test(test_halos LIBS isph_halos)
+add_test(NAME test_cli_halos
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_halos.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_cli_halos PROPERTIES TIMEOUT 600)

@@ -194,6 +194,25 @@ void finish_frame(const Dataset& d, const FrameOptions& o, ClusterFrame& f) {
   f.bulk_velocity = mt > 0 ? mv * (1.0 / mt) : Vec3{0, 0, 0};
 }
 
+// Outermost crossing of eq. (24) on a profile sorted by radius: r2[k] ascending, m[k] the mass of
+// the k-th particle. nullopt when never reached or still above the target at the last particle.
+std::optional<Overdensity> outermost_crossing(const std::vector<double>& r2, const std::vector<double>& m_k,
+                                              double target) {
+  const std::size_t n = r2.size();
+  double m = 0;
+  std::optional<Overdensity> best;
+  for (std::size_t k = 0; k < n; ++k) {
+    m += m_k[k];
+    const double r = std::sqrt(r2[k]);
+    if (r > 0 && m >= target * (4.0 / 3.0) * std::numbers::pi * r * r * r) {
+      // Mean density still above target at r_k: crossing in [r_k, r_{k+1}) at fixed mass m.
+      best = Overdensity{std::cbrt(3 * m / (4 * std::numbers::pi * target)), m, k + 1};
+    }
+  }
+  if (best && best->count == n) return std::nullopt;  // still above at the last particle: not enclosed
+  return best;
+}
+
 }  // namespace
 
 std::optional<Overdensity> spherical_overdensity(const Dataset& d, const Vec3& centre, double delta,
@@ -205,20 +224,78 @@ std::optional<Overdensity> spherical_overdensity(const Dataset& d, const Vec3& c
   std::vector<uint32_t> order(n);
   std::iota(order.begin(), order.end(), 0u);
   std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return r2[a] < r2[b]; });
-  const double target = delta * rho_crit;
-  double m = 0;
-  std::optional<Overdensity> best;
+  std::vector<double> sr2(n), sm(n);
   for (std::size_t k = 0; k < n; ++k) {
-    const uint32_t i = order[k];
-    m += p.mass[i];
-    const double r = std::sqrt(r2[i]);
-    if (r > 0 && m >= target * (4.0 / 3.0) * std::numbers::pi * r * r * r) {
-      // Mean density still above target at r_k: crossing in [r_k, r_{k+1}) at fixed mass m.
-      best = Overdensity{std::cbrt(3 * m / (4 * std::numbers::pi * target)), m, k + 1};
-    }
+    sr2[k] = r2[order[k]];
+    sm[k] = p.mass[order[k]];
   }
-  if (best && best->count == n) return std::nullopt;  // still above at the last particle: not enclosed
-  return best;
+  return outermost_crossing(sr2, sm, delta * rho_crit);
+}
+
+Vec3 shrinking_sphere_centre(const Dataset& d, const tree::Octree& tree, const Vec3& start_centre,
+                             double start_radius, const FrameOptions& o, int* iterations) {
+  const Particles& p = d.particles;
+  if (tree.size() != p.size()) throw Error(d.path + ": shrinking sphere: the tree does not cover the dataset");
+  const Vec3 c0 = wrap_point(p.box, start_centre);
+  const double r0 = std::min(start_radius, tree.max_radius() * (1 - 1e-12));
+  if (!(r0 > 0)) throw Error(d.path + ": cluster centre: start radius must be > 0");
+  std::vector<uint32_t> sel;
+  tree.for_each_in_radius(c0, r0, [&](uint32_t j, const Vec3&, double) { sel.push_back(j); });
+  std::sort(sel.begin(), sel.end());  // storage order, as the all-particle search sums
+  const Shrunk s = shrink_spheres(p, c0, r0, std::move(sel), o, d.path);
+  if (iterations) *iterations = s.iterations;
+  return s.centre;
+}
+
+std::optional<ClusterFrame> frame_about(const Dataset& d, const tree::Octree& tree, const Vec3& centre,
+                                        double rho_crit, double r_guess, const FrameOptions& o) {
+  const Particles& p = d.particles;
+  if (tree.size() != p.size()) throw Error(d.path + ": frame: the tree does not cover the dataset");
+  if (!(rho_crit > 0) || !(r_guess > 0)) throw Error(d.path + ": frame: rho_crit and r_guess must be > 0");
+  ClusterFrame f;
+  f.centre = wrap_point(p.box, centre);
+  f.rho_crit = rho_crit;
+  std::vector<std::pair<double, uint32_t>> near;
+  for (double R = 2 * r_guess;; R *= 1.5) {
+    if (R >= tree.max_radius()) return std::nullopt;
+    near.clear();
+    double m = 0;
+    tree.for_each_in_radius(f.centre, R, [&](uint32_t j, const Vec3&, double r2) {
+      near.emplace_back(r2, j);
+      m += p.mass[j];
+    });
+    if (m < 100 * rho_crit * (4.0 / 3.0) * std::numbers::pi * R * R * R) break;
+  }
+  std::sort(near.begin(), near.end());  // by radius, ties by index: deterministic
+  std::vector<double> r2(near.size()), mk(near.size());
+  for (std::size_t k = 0; k < near.size(); ++k) {
+    r2[k] = near[k].first;
+    mk[k] = p.mass[near[k].second];
+  }
+  const auto od200 = outermost_crossing(r2, mk, 200 * rho_crit);
+  if (!od200) return std::nullopt;
+  f.r200 = od200->radius;
+  f.m200 = od200->mass;
+  f.n200 = od200->count;
+  f.r500 = f.m500 = kNaN;
+  if (const auto od500 = outermost_crossing(r2, mk, 500 * rho_crit)) {
+    f.r500 = od500->radius;
+    f.m500 = od500->mass;
+  }
+  f.sigma200 = std::sqrt(d.units.G * f.m200 / f.r200);
+  // Bulk velocity within bulk_fraction r200, at least bulk_min_particles (as finish_frame).
+  const double rb = o.bulk_fraction * f.r200;
+  std::size_t nb = std::lower_bound(r2.begin(), r2.end(), rb * rb) - r2.begin();
+  nb = std::min(near.size(), std::max(nb, o.bulk_min_particles));
+  double mt = 0;
+  Vec3 mv{0, 0, 0};
+  for (std::size_t k = 0; k < nb; ++k) {
+    const uint32_t i = near[k].second;
+    mt += p.mass[i];
+    mv += p.mass[i] * p.vel(i);
+  }
+  f.bulk_velocity = mt > 0 ? mv * (1.0 / mt) : Vec3{0, 0, 0};
+  return f;
 }
 
 ClusterFrame find_cluster_frame(const Dataset& d, const FrameOptions& o) {

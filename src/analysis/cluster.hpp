@@ -32,6 +32,7 @@
 
 #include "analysis/dataset.hpp"
 #include "core/vec3.hpp"
+#include "tree/octree.hpp"
 
 namespace isph::analysis {
 
@@ -75,5 +76,24 @@ struct Overdensity {
 };
 std::optional<Overdensity> spherical_overdensity(const Dataset& d, const Vec3& centre, double delta,
                                                  double rho_crit);
+
+// ---- many frames from one tree (halo catalogues, src/halos) ----
+// `tree` is an Octree over d.particles' positions (x, y, z in storage order, d.particles.box), so a
+// frame costs the particles near the centre instead of a sort of all N per centre.
+//
+// The shrinking-sphere centre (as above, same iteration and stopping rule) from (start_centre,
+// start_radius) over the particles inside the start sphere; start_radius is capped at
+// tree.max_radius().
+Vec3 shrinking_sphere_centre(const Dataset& d, const tree::Octree& tree, const Vec3& start_centre,
+                             double start_radius, const FrameOptions& o, int* iterations = nullptr);
+// The frame about a given centre (eq. 24: r200/M200, r500/M500, sigma200, n200, bulk velocity as
+// in find_cluster_frame with o.bulk_fraction / o.bulk_min_particles): particles within a search
+// radius R, starting at 2 r_guess and grown by 1.5x until the mean density enclosed by R is below
+// 100 rho_c (half the r200 threshold), so that the r200 and r500 crossings lie inside R; the
+// outermost crossings inside R (the same rule as spherical_overdensity, applied to the local
+// profile: a bigger neighbour further out than R cannot capture the halo). nullopt when 200 rho_c
+// is never reached about the centre or R would exceed tree.max_radius().
+std::optional<ClusterFrame> frame_about(const Dataset& d, const tree::Octree& tree, const Vec3& centre,
+                                        double rho_crit, double r_guess, const FrameOptions& o = {});
 
 }  // namespace isph::analysis

@@ -384,6 +384,7 @@ Dataset load_gadget_like(const std::string& path, bool swift, const LoadOptions&
   std::vector<double> box = m.box;
   const double box_c = swift ? m.UL * m.a / cgs::kpc : m.UL * m.a / hh / cgs::kpc;
   for (double& b : box) b *= box_c;
+  d.code_length = box_c;
   finish_box_and_wrap(d, box, opt);
   fill_gas_derived(d);
   return d;
@@ -439,6 +440,7 @@ Dataset load_isph(const std::string& path, const LoadOptions& opt) {
       d.internal_energy[i] *= U;
     }
     p.box.length *= L;
+    d.code_length = L;
   }
   (void)opt;
   fill_gas_derived(d);

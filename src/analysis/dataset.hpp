@@ -65,6 +65,9 @@ struct Dataset {
   double omega_m = 0, omega_lambda = 0, omega_b = 0;
   double gamma = 5.0 / 3.0;
   std::string path, format;            // format: "isph", "gadget4", "swift"
+  // Physical length (kpc) per length unit of the file's Coordinates (GADGET: a / h x UnitLength in
+  // kpc; SWIFT: a U_L; ours: a x length unit; 1 when dimensionless): file value = physical / this.
+  double code_length = 1;
 
   std::vector<double> internal_energy; // per gas particle; empty when absent
   std::vector<double> metallicity;     // per gas particle, mass fraction Z; empty when absent

@@ -79,12 +79,23 @@ void write_csv(const std::string& path, const Provenance& prov, const std::vecto
   commit(tmp, path);
 }
 
-void write_particle_hdf5(const std::string& path, const Provenance& prov,
-                         const std::vector<uint64_t>& ids, const std::vector<H5Field>& fields) {
+void write_hdf5_atomic(const std::string& path, const std::function<void(const h5::Group& root)>& fill) {
   const std::string tmp = tmp_name(path);
   try {
     auto f = h5::File::create(tmp);
-    auto& root = f.root();
+    fill(f.root());
+    f.close();
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw;
+  }
+  commit(tmp, path);
+}
+
+void write_particle_hdf5(const std::string& path, const Provenance& prov,
+                         const std::vector<uint64_t>& ids, const std::vector<H5Field>& fields) {
+  write_hdf5_atomic(path, [&](const h5::Group& root) {
     root.write_attr_string("isph_command", prov.command);
     for (const auto& [k, v] : prov.items) root.write_attr_string(k, v);
     root.write_dataset<uint64_t>("ParticleIDs", std::span<const uint64_t>(ids));
@@ -97,13 +108,7 @@ void write_particle_hdf5(const std::string& path, const Provenance& prov,
         root.write_dataset<int32_t>(fl.name, std::span<const int32_t>(fl.ivalues), fl.ncomp);
       root.open_object(fl.name).write_attr_string("units", fl.unit.empty() ? "-" : fl.unit);
     }
-    f.close();
-  } catch (...) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw;
-  }
-  commit(tmp, path);
+  });
 }
 
 }  // namespace isph::analysis

@@ -16,9 +16,12 @@
 // are string attributes of the root group, plus "isph_command".
 // Both writers are atomic (write path.tmp.<pid>, then rename): a failed run leaves no partial file.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
+
+namespace isph::h5 { class Group; }
 
 namespace isph::analysis {
 
@@ -47,6 +50,10 @@ struct H5Field {
 
 void write_particle_hdf5(const std::string& path, const Provenance& prov,
                          const std::vector<uint64_t>& ids, const std::vector<H5Field>& fields);
+
+// Any other HDF5 layout (e.g. the halo catalogue), written atomically like the two above: `fill`
+// writes the content through the root group of path.tmp.<pid>, which is then renamed to path.
+void write_hdf5_atomic(const std::string& path, const std::function<void(const h5::Group& root)>& fill);
 
 // "x, y, z" with %.10g.
 std::string format_vec(double x, double y, double z);
