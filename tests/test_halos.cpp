@@ -411,6 +411,23 @@ TEST(HalosGadget, CatalogueAndLargestHalo) {
   EXPECT_NEAR(h.m200 / f.m200, 1.0, 0.03);
   EXPECT_NEAR(h.r200 / f.r200, 1.0, 0.01);
 
+  // Every halo: the local SO (analysis::frame_about) equals the all-particle
+  // analysis::spherical_overdensity about the same centre (no bigger structure beyond the search
+  // radius captures a halo in this box), for Delta = 200 and 500.
+  int same200 = 0, same500 = 0, n500 = 0;
+  for (const Halo& x : cat.halos) {
+    const auto s200 = analysis::spherical_overdensity(d, x.centre, 200, cat.rho_crit);
+    const auto s500 = analysis::spherical_overdensity(d, x.centre, 500, cat.rho_crit);
+    same200 += s200 && s200->mass == x.m200 && std::abs(s200->radius / x.r200 - 1) < 1e-12;
+    same500 += s500 ? (s500->mass == x.m500 && std::abs(s500->radius / x.r500 - 1) < 1e-12) : std::isnan(x.m500);
+    n500 += !std::isnan(x.m500);
+  }
+  std::printf("local vs all-particle SO: %d / %zu halos identical at 200, %d at 500 (%d with an r500); %zu "
+              "dropped inside a bigger r200\n",
+              same200, cat.halos.size(), same500, n500, cat.n_overlapping);
+  EXPECT_EQ(std::size_t(same200), cat.halos.size());
+  EXPECT_EQ(std::size_t(same500), cat.halos.size());
+
   // Files: layout and values round trip.
   const fs::path dir = tmpdir();
   write_catalogue_hdf5((dir / "halos.hdf5").string(), d, cat, ho);

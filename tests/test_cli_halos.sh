@@ -1,0 +1,138 @@
+#!/usr/bin/env bash
+# `isph halos` end to end on the real GADGET-4 snapshot (z = 0, 32^3 DM + 32^3 gas, 50 Mpc/h):
+# the three output files (layout, units, provenance), values checked in Python (h5py, numpy)
+# independently of the C++ code (eq. 24 with rho_c from H0 = 100 h km/s/Mpc, comoving kpc/h
+# conversion, sorting, CSV = HDF5, membership counts = NumMembers), and the error exits
+# (status 2 and message): missing file, bad --link / --b / --min-members, no DM, no group.
+# Usage: test_cli_halos.sh ISPH_BINARY WORK_DIR [SOURCE_DIR]
+set -u
+ISPH=$1
+W=$2/cli_halos
+SRC=${3:-$(cd "$(dirname "$0")/.." && pwd)}
+PY=/usr/bin/python3
+G4=$SRC/../shared/data/snapshots/gadget4-lcdm-gas/snapshot_004.hdf5
+rm -rf "$W" && mkdir -p "$W"
+fails=0
+pass() { echo "ok   $*"; }
+fail() { echo "FAIL $*"; fails=$((fails + 1)); }
+run_ok() {
+  local name=$1; shift
+  if "$@" >"$W/$name.log" 2>&1; then pass "$name"; else fail "$name (exit $?)"; tail -5 "$W/$name.log"; fi
+}
+run_err() {
+  local name=$1 pat=$2; shift 2
+  "$@" >"$W/$name.out" 2>"$W/$name.err"
+  local rc=$?
+  if [ $rc -eq 2 ] && grep -q -- "$pat" "$W/$name.err"; then pass "$name (exit 2: $(head -c 200 "$W/$name.err"))"
+  else fail "$name: exit $rc, stderr: $(head -c 300 "$W/$name.err")"; fi
+}
+
+run_ok g4_halos "$ISPH" halos "$G4" --out "$W/g4" --threads 2
+grep -q "65 groups of >= 32 members" "$W/g4_halos.log" && pass "progress line (65 groups)" || { fail "progress line"; cat "$W/g4_halos.log"; }
+if $PY - "$W/g4" "$G4" <<'PYEOF'; then pass "catalogue files"; else fail "catalogue files"; fi
+import sys, h5py, numpy as np
+d, snap = sys.argv[1], sys.argv[2]
+ok = True
+def check(cond, what):
+    global ok
+    if not cond: print("  failed:", what); ok = False
+f = h5py.File(d + "/halos.hdf5", "r"); g = f["Halos"]
+names = ["M200", "R200", "M500", "R500", "Center", "CenterComoving", "R200Comoving", "BulkVelocity",
+         "NumMembers", "MassFoF", "FoFGroup"]
+for n in names: check(n in g, "dataset " + n)
+for a in ["Redshift", "ScaleFactor", "HubbleParam", "BoxSize", "Omega0", "OmegaLambda", "LinkingLength",
+          "MinMembers", "Snapshot"]: check(a in g.attrs, "attribute " + a)
+n = len(g["M200"])
+check(n > 40, "number of halos %d" % n)
+check(g["Center"].shape == (n, 3) and g["CenterComoving"].shape == (n, 3) and g["BulkVelocity"].shape == (n, 3), "shapes")
+m200, r200 = g["M200"][:], g["R200"][:]
+check(np.all(np.diff(m200) <= 0), "sorted by M200")
+# eq. (24) with rho_c(z=0) = 3 H0^2 / (8 pi G), H0 = 100 h km/s/Mpc, G in kpc (km/s)^2 / Msun.
+G, h = 4.30091727e-6, float(g.attrs["HubbleParam"])
+rho_c = 3 * (0.1 * h) ** 2 / (8 * np.pi * G)
+check(np.allclose(m200, 4 / 3 * np.pi * 200 * rho_c * r200 ** 3, rtol=1e-4), "eq. 24")
+m500, r500 = g["M500"][:], g["R500"][:]
+f500 = np.isfinite(m500)  # NaN where 500 rho_c is never reached (poorly resolved, softened cores)
+check(f500[0] and f500.sum() > n // 2, "M500 found for the largest and most halos (%d of %d)" % (f500.sum(), n))
+check(np.all(m500[f500] < m200[f500]) and np.all(r500[f500] < r200[f500]), "500 inside 200")
+check(np.allclose(m500[f500], 4 / 3 * np.pi * 500 * rho_c * r500[f500] ** 3, rtol=1e-4), "eq. 24 at 500")
+s = h5py.File(snap, "r")
+ul = s["Parameters"].attrs["UnitLength_in_cm"] / 3.0856775814913673e21
+check(np.allclose(g["CenterComoving"][:], g["Center"][:] * h / ul, rtol=1e-9), "CenterComoving = Center h / a")
+check(np.allclose(g["R200Comoving"][:], r200 * h / ul, rtol=1e-9), "R200Comoving")
+check(abs(g.attrs["BoxSize"] - s["Header"].attrs["BoxSize"]) < 1e-6, "BoxSize in code units")
+check(np.all(g["CenterComoving"][:] >= 0) and np.all(g["CenterComoving"][:] < 50000), "centres inside the box")
+check(g.attrs["LinkingLength"] == 0.2 and g.attrs["MinMembers"] == 32, "b, min members")
+check(g.attrs["Snapshot"].decode() if isinstance(g.attrs["Snapshot"], bytes) else g.attrs["Snapshot"], "snapshot")
+# Largest halo: the FoF reference (777 DM particles, M_FoF,DM ~ 2.1e14 Msun/h).
+mdm = s["Header"].attrs["MassTable"][1] * s["Parameters"].attrs["UnitMass_in_g"] / 1.98847e33 / h
+check(g["NumMembers"][0] == 777, "largest group %d members" % g["NumMembers"][0])
+check(np.allclose(g["MassFoF"][:], g["NumMembers"][:] * mdm, rtol=1e-9), "MassFoF = N m_DM")
+check(abs(r200[0] - 1022) < 30, "largest r200 %.1f kpc" % r200[0])
+# Membership: counts per FoF group = NumMembers; DM IDs exactly those of the snapshot.
+m = h5py.File(d + "/fof_groups.hdf5", "r")
+ids, fg, hl = m["ParticleIDs"][:], m["FoFGroup"][:], m["Halo"][:]
+check(np.array_equal(np.sort(ids), np.sort(s["PartType1/ParticleIDs"][:])), "membership IDs = DM IDs")
+for k in range(n):
+    check(np.sum(fg == g["FoFGroup"][k]) == g["NumMembers"][k], "members of halo %d" % k)
+    check(np.all(hl[fg == g["FoFGroup"][k]] == k), "Halo index of halo %d" % k)
+# An independent FoF: scipy's periodic cKDTree pairs within l = 0.2 (V/N)^(1/3) (comoving kpc/h)
+# and connected components; the groups of >= 32 must be exactly ours, as sets of ParticleIDs.
+from scipy.spatial import cKDTree
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+pid, pos = s["PartType1/ParticleIDs"][:], s["PartType1/Coordinates"][:]
+L = float(s["Header"].attrs["BoxSize"])
+pairs = cKDTree(np.mod(pos, L), boxsize=L).query_pairs(0.2 * L / len(pid) ** (1 / 3), output_type="ndarray")
+_, lab = connected_components(coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(pid),) * 2),
+                              directed=False)
+ref = sorted((tuple(sorted(pid[lab == k])) for k in np.unique(lab) if np.sum(lab == k) >= 32), key=lambda t: (-len(t), t))
+ours = {}
+for i, gid in zip(ids, fg):
+    if gid >= 0: ours.setdefault(int(gid), []).append(int(i))
+check(len(ref) == len(ours) == 65, "scipy FoF: %d groups, ours %d" % (len(ref), len(ours)))
+check(sorted(tuple(sorted(v)) for v in ours.values()) == sorted(ref), "scipy FoF groups identical")
+check([len(ours[k]) for k in sorted(ours)] == sorted((len(t) for t in ref), reverse=True), "numbered by size")
+# CSV: same rows, header with units, provenance.
+prov, header, rows = {}, None, []
+for line in open(d + "/halos.csv"):
+    line = line.rstrip("\n")
+    if line.startswith("#"):
+        if " = " in line: k, v = line[2:].split(" = ", 1); prov[k] = v
+        continue
+    if header is None: header = line.split(","); continue
+    rows.append([float(x) for x in line.split(",")])
+a = np.array(rows)
+cols = [h.split(" [")[0] for h in header]
+check(all(" [" in h and h.endswith("]") for h in header), "CSV units")
+check(a.shape[0] == n, "CSV rows")
+check(np.allclose(a[:, cols.index("M200")], m200, rtol=1e-9), "CSV M200")
+check(np.allclose(a[:, cols.index("Center_x")], g["Center"][:, 0], rtol=1e-9), "CSV Center_x")
+check(prov["snapshot"].endswith("snapshot_004.hdf5") and prov["b"] == "0.2", "CSV provenance")
+sys.exit(0 if ok else 1)
+PYEOF
+
+# --link all and options.
+run_ok g4_all "$ISPH" halos "$G4" --out "$W/g4_all" --link all --b 0.2 --min-members 64
+grep -q "over 65536 particles" "$W/g4_all.log" && pass "--link all links gas too" || { fail "--link all"; cat "$W/g4_all.log"; }
+
+# ---------------- errors ----------------
+run_err err_missing "does not exist" "$ISPH" halos "$W/nope.hdf5" --out "$W/x"
+run_err err_link "expected dm or all" "$ISPH" halos "$G4" --out "$W/x" --link gas
+run_err err_b "linking parameter" "$ISPH" halos "$G4" --out "$W/x" --b 1.5
+run_err err_min "min-members" "$ISPH" halos "$G4" --out "$W/x" --min-members 1
+run_err err_nogroup "no friends-of-friends group" "$ISPH" halos "$G4" --out "$W/x" --min-members 100000
+$PY - "$G4" "$W/no_dm.hdf5" <<'PYEOF'
+import sys, shutil, h5py, numpy as np
+shutil.copy(sys.argv[1], sys.argv[2])
+with h5py.File(sys.argv[2], "r+") as f:
+    del f["PartType1"]
+    for a in ["NumPart_ThisFile", "NumPart_Total"]:
+        v = f["Header"].attrs[a].copy(); v[1] = 0; f["Header"].attrs[a] = v
+PYEOF
+run_err err_nodm "no dark-matter particles" "$ISPH" halos "$W/no_dm.hdf5" --out "$W/x"
+run_ok nodm_all "$ISPH" halos "$W/no_dm.hdf5" --out "$W/no_dm_all" --link all
+[ -e "$W/x" ] && fail "a failed command left an output directory" || pass "no partial outputs"
+
+echo "test_cli_halos: $fails failure(s)"
+[ $fails -eq 0 ]
