@@ -42,6 +42,48 @@ struct UnionFind {
   }
 };
 
+// Minimum-image geometry of a point against a node's bounding box.
+struct NodeGeometry {
+  double L[3], half[3];
+  bool per[3];
+  explicit NodeGeometry(const Box& b) {
+    for (int k = 0; k < 3; ++k) {
+      per[k] = b.periodic[k];
+      L[k] = b.length[k];
+      half[k] = 0.5 * b.length[k];
+    }
+  }
+  // Squared distance from p to the nearest point of the box (minimum image).
+  double min_dist2(const tree::Node& nd, const Vec3& p) const {
+    double s = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double a = nd.lo[k] - p[k], b = p[k] - nd.hi[k];
+      double d = std::max(a, b);
+      if (per[k]) d = std::min(d, L[k] + std::min(a, b));
+      d = std::max(d, 0.0);
+      s += d * d;
+    }
+    return s;
+  }
+  // Squared distance from p to the farthest point of the box when every point of the box has the
+  // same periodic image relative to p (the box's separations lie in [-L/2, L/2]); +inf otherwise.
+  double max_dist2(const tree::Node& nd, const Vec3& p) const {
+    double s = 0;
+    for (int k = 0; k < 3; ++k) {
+      double a = nd.lo[k] - p[k], b = nd.hi[k] - p[k];
+      if (per[k]) {
+        const double shift = L[k] * std::round(0.5 * (a + b) / L[k]);
+        a -= shift;
+        b -= shift;
+        if (a < -half[k] || b > half[k]) return std::numeric_limits<double>::infinity();
+      }
+      const double m = std::max(std::abs(a), std::abs(b));
+      s += m * m;
+    }
+    return s;
+  }
+};
+
 }  // namespace
 
 std::vector<std::vector<uint32_t>> fof_groups(const double* x, const double* y, const double* z,
@@ -76,14 +118,66 @@ std::vector<std::vector<uint32_t>> fof_groups(const double* x, const double* y, 
     throw Error("friends of friends: the linking length " + std::to_string(linking_length) +
                 " is not below half the periodic box (" + std::to_string(tree.max_radius()) + ")");
   UnionFind uf(n);
-  // Each pair is seen from both ends; only j > i unites (the other end does nothing), and a pair
-  // already in one set costs two finds.
+  const double l2 = linking_length * linking_length;
+  if (tree.identity_order()) {
+    // Tree walk with two shortcuts for dense regions (exact, not approximations):
+    // (1) a node whose bounding-box diagonal is below l links all its points to each other: they
+    //     are united once, up front ("compact" nodes, the largest such nodes only);
+    // (2) a compact node lying entirely within l of point i then needs one union (i with the
+    //     node's first point) instead of a visit of each point.
+    // Otherwise a pair (i, j) is united from the walk of i when j > i (seen from both ends).
+    const auto& nodes = tree.nodes();
+    const NodeGeometry geo(box);
+    std::vector<uint8_t> compact(nodes.size(), 0);
+    {
+      std::vector<int32_t> stack{0};
+      while (!stack.empty()) {
+        const tree::Node& nd = nodes[std::size_t(stack.back())];
+        const int32_t id = stack.back();
+        stack.pop_back();
+        const Vec3 diag = nd.hi - nd.lo;
+        if (dot(diag, diag) < l2) {
+          compact[std::size_t(id)] = 1;
+          for (uint32_t k = nd.first + 1; k < nd.first + nd.count; ++k) uf.unite(nd.first, k);
+        } else if (nd.child >= 0) {
+          for (int32_t c = 0; c < nd.n_children; ++c) stack.push_back(nd.child + c);
+        }
+      }
+    }
 #pragma omp parallel for schedule(dynamic, 256)
-  for (std::size_t i = 0; i < n; ++i) {
-    const uint32_t ii = uint32_t(i);
-    tree.for_each_in_radius(Vec3{px[i], py[i], pz[i]}, linking_length, [&](uint32_t j, const Vec3&, double) {
-      if (j > ii) uf.unite(ii, j);
-    });
+    for (std::size_t i = 0; i < n; ++i) {
+      const uint32_t ii = uint32_t(i);
+      const Vec3 p{px[i], py[i], pz[i]};
+      int32_t stack[512];
+      int sp = 0;
+      stack[sp++] = 0;
+      while (sp > 0) {
+        const int32_t id = stack[--sp];
+        const tree::Node& nd = nodes[std::size_t(id)];
+        if (geo.min_dist2(nd, p) >= l2) continue;
+        if (compact[std::size_t(id)] && geo.max_dist2(nd, p) < l2) {
+          uf.unite(ii, nd.first);
+          continue;
+        }
+        if (nd.child < 0) {
+          for (uint32_t j = std::max(nd.first, ii + 1); j < nd.first + nd.count; ++j) {
+            const Vec3 d = box.separation(Vec3{px[j], py[j], pz[j]}, p);
+            if (dot(d, d) < l2) uf.unite(ii, j);
+          }
+        } else {
+          for (int32_t c = nd.n_children - 1; c >= 0; --c) stack[sp++] = nd.child + c;
+        }
+      }
+    }
+  } else {
+    // (Not reached: the points are in Morton order, so the tree's order is the identity.)
+#pragma omp parallel for schedule(dynamic, 256)
+    for (std::size_t i = 0; i < n; ++i) {
+      const uint32_t ii = uint32_t(i);
+      tree.for_each_in_radius(Vec3{px[i], py[i], pz[i]}, linking_length, [&](uint32_t j, const Vec3&, double) {
+        if (j > ii) uf.unite(ii, j);
+      });
+    }
   }
   // Roots -> groups (members as caller indices).
   std::vector<uint32_t> root(n), size(n, 0);
