@@ -382,6 +382,7 @@ TEST(Halos, PotentialCentreAndNeighbours) {
 TEST(HalosGadget, CatalogueAndLargestHalo) {
   const Dataset d = analysis::load_dataset(g4_snapshot());
   const HaloOptions ho;
+  omp_set_num_threads(2);
   const Catalogue cat = find_halos(d, ho);
   const Halo& h = cat.halos[0];
   std::printf("GADGET-4 z = %.3f: l = %.4g kpc (d = %.5g kpc, %s), %zu FoF groups >= 32 DM (largest %zu DM), %zu "
@@ -410,6 +411,17 @@ TEST(HalosGadget, CatalogueAndLargestHalo) {
   EXPECT_LT(off, 0.1 * f.r200);
   EXPECT_NEAR(h.m200 / f.m200, 1.0, 0.03);
   EXPECT_NEAR(h.r200 / f.r200, 1.0, 0.01);
+
+  // Thread count does not change the catalogue.
+  omp_set_num_threads(1);
+  const Catalogue one = find_halos(d, ho);
+  omp_set_num_threads(2);
+  ASSERT_EQ(one.halos.size(), cat.halos.size());
+  for (std::size_t i = 0; i < one.halos.size(); ++i) {
+    EXPECT_EQ(one.halos[i].fof_group, cat.halos[i].fof_group);
+    EXPECT_EQ(one.halos[i].m200, cat.halos[i].m200);
+    EXPECT_EQ(one.halos[i].centre.x, cat.halos[i].centre.x);
+  }
 
   // Every halo: the local SO (analysis::frame_about) equals the all-particle
   // analysis::spherical_overdensity about the same centre (no bigger structure beyond the search

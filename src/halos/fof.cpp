@@ -26,7 +26,11 @@ struct UnionFind {
       uint32_t p = parent[x].load(std::memory_order_relaxed);
       if (p == x) return x;
       const uint32_t g = parent[p].load(std::memory_order_relaxed);
-      if (g != p) parent[x].compare_exchange_weak(p, g, std::memory_order_relaxed);  // path halving
+      // Path halving by a plain store: g is an ancestor of x (every parent has a smaller index
+      // than its child, and roots only ever gain parents), so whatever another thread stored in
+      // parent[x] meanwhile, pointing x at g keeps the forest valid; x is no root, so the CAS
+      // of unite (which only changes roots) is unaffected.
+      if (g != p) parent[x].store(g, std::memory_order_relaxed);
       x = g;
     }
   }
