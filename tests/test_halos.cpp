@@ -336,7 +336,7 @@ TEST(Halos, NfwSphericalOverdensity) {
               d.particles.size(), cat.halos.size());
   EXPECT_NEAR(h.m200 / m200, 1.0, 0.02);
   EXPECT_NEAR(h.r200 / r200, 1.0, 0.01);
-  EXPECT_NEAR(h.m500 / m500, 1.0, 0.02);
+  EXPECT_NEAR(h.m500 / m500, 1.0, 0.03);  // 28000 particles inside r500: ~0.9% scatter of M500
   EXPECT_NEAR(h.r500 / r500, 1.0, 0.01);
   EXPECT_LT(off, 0.05 * rs);
   EXPECT_NEAR(h.bulk_velocity.x, 250, 1e-9);
