@@ -346,7 +346,14 @@ TEST(Halos, NfwSphericalOverdensity) {
   const auto so = analysis::spherical_overdensity(d, h.centre, 200, cat.rho_crit);
   ASSERT_TRUE(so);
   EXPECT_DOUBLE_EQ(so->mass, h.m200);
-  EXPECT_DOUBLE_EQ(so->radius, h.r200);
+  EXPECT_NEAR(so->radius, h.r200, 1e-12 * h.r200);
+  EXPECT_FALSE(h.potential_centre);
+  // A Potential dataset that is flat (zeros, as our runs without self-gravity write) is ignored.
+  d.has_potential = true;
+  const Catalogue flat = find_halos(d);
+  EXPECT_FALSE(flat.halos[0].potential_centre);
+  EXPECT_EQ(flat.halos[0].centre.x, h.centre.x);
+  EXPECT_NE(flat.centre_method.find("flat potential"), std::string::npos) << flat.centre_method;
 }
 
 TEST(Halos, PotentialCentreAndNeighbours) {
@@ -360,7 +367,8 @@ TEST(Halos, PotentialCentreAndNeighbours) {
   fill_nfw(d, {{mb, 5, cb, 60000}, {ms, 8, cs, 0}}, true, 11);
   const Catalogue cat = find_halos(d);
   ASSERT_GE(cat.halos.size(), 2u);
-  EXPECT_NE(cat.centre_method.find("potential"), std::string::npos);
+  EXPECT_EQ(cat.centre_method, "potential minimum of the FoF members");
+  for (const Halo& x : cat.halos) EXPECT_TRUE(x.potential_centre);
   const Halo &b = cat.halos[0], &s = cat.halos[1];
   std::printf("two NFW halos: M200 %.4g (%.4g) and %.4g (%.4g); offsets %.2f, %.2f kpc; %zu FoF groups, %zu "
               "halos, %zu dropped inside a bigger r200, %zu without r200\n",

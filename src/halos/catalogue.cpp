@@ -105,11 +105,20 @@ Catalogue find_halos(const analysis::Dataset& d, const HaloOptions& o) {
       h.n_members = mem.size();
       for (uint32_t i : mem) h.mass_fof += p.mass[i];
       Vec3 centre;
+      uint32_t best = mem.front();
+      bool pot_ok = false;
       if (use_pot) {
-        uint32_t best = mem.front();
-        for (uint32_t i : mem)
+        double top = p.potential[best];
+        for (uint32_t i : mem) {
           if (p.potential[i] < p.potential[best]) best = i;
+          top = std::max(top, p.potential[i]);
+        }
+        // A flat potential (e.g. our runs without self-gravity store zeros) locates nothing.
+        pot_ok = top > p.potential[best];
+      }
+      if (pot_ok) {
         centre = p.pos(best);
+        h.potential_centre = true;
       } else {
         Vec3 com;
         double r0 = 0;
@@ -139,10 +148,18 @@ Catalogue find_halos(const analysis::Dataset& d, const HaloOptions& o) {
     }
   }
   if (err) std::rethrow_exception(err);
+  std::size_t n_pot = 0;
   for (auto& h : found) {
-    if (h) c.halos.push_back(*h);
-    else ++c.n_without_r200;
+    if (h) {
+      c.halos.push_back(*h);
+      n_pot += h->potential_centre;
+    } else {
+      ++c.n_without_r200;
+    }
   }
+  if (use_pot && n_pot < c.halos.size())
+    c.centre_method = "potential minimum of the FoF members (" + std::to_string(c.halos.size() - n_pot) +
+                      " groups with a flat potential: shrinking sphere)";
   if (c.halos.empty())
     throw Error(d.path + ": halos: none of the " + std::to_string(ng) +
                 " FoF groups reaches a mean enclosed density of 200 rho_c(z) about its centre");
@@ -198,6 +215,7 @@ void write_catalogue_hdf5(const std::string& path, const analysis::Dataset& d, c
   const Box& box = d.particles.box;
   analysis::write_hdf5_atomic(path, [&](const h5::Group& root) {
     root.write_attr_string("isph_command", pv.command);
+    for (const auto& [k, v] : pv.items) root.write_attr_string(k, v);
     const h5::Group g = root.create_group("Halos");
     const std::string code = code_length_label(d);
     auto put = [&](const char* name, const std::vector<double>& v, std::size_t ncomp, const std::string& unit) {

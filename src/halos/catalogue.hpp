@@ -5,7 +5,7 @@
 //
 // Per group, with one tree::Octree over all particles of the Dataset:
 //   centre: the member with the lowest Potential when the dataset has a Potential dataset (and
-//     potential_centre is on); otherwise shrinking spheres (analysis::shrinking_sphere_centre:
+//     potential_centre is on) that is not flat over the members; otherwise shrinking spheres (analysis::shrinking_sphere_centre:
 //     all species, the iteration of find_cluster_frame) started from the members' centre of mass
 //     (minimum image about the first member) with the radius of the farthest member; the sphere
 //     stops at min(frame.min_particles, max(10, N_start / 4)) particles, N_start the particles in
@@ -54,6 +54,7 @@ struct Halo {
   Vec3 centre, bulk_velocity;        // physical kpc, km/s
   double r200 = 0, m200 = 0, r500 = 0, m500 = 0;  // r500, m500 NaN when not found
   std::size_t n200 = 0;
+  bool potential_centre = false;     // centred on the potential minimum (else shrinking sphere)
 };
 
 struct Catalogue {
