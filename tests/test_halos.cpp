@@ -356,6 +356,28 @@ TEST(Halos, NfwSphericalOverdensity) {
   EXPECT_NE(flat.centre_method.find("flat potential"), std::string::npos) << flat.centre_method;
 }
 
+TEST(Halos, OpenBoundaries) {
+  // An isolated NFW halo with open boundaries (no background): d from the lightest DM mass,
+  // d = (m / (Omega_m rho_c0))^(1/3); SO without periodic images.
+  Dataset d = cosmo_dataset(1, false);
+  const double m200 = 3e14, c = 5;
+  const Vec3 ctr{-200, 300, 50};
+  NfwSpec spec{m200, c, ctr, 30000};
+  std::vector<NfwSpec> one{spec};
+  // fill_nfw adds a 0.3 rho_c background over the box: with a 1 kpc box that is none.
+  fill_nfw(d, one, false, 5);
+  const Catalogue cat = find_halos(d);
+  const double mp = d.particles.mass[0];
+  EXPECT_NEAR(cat.fof.mean_separation, std::cbrt(mp / (0.3 * analysis::critical_density(d))),
+              1e-9 * cat.fof.mean_separation);
+  ASSERT_EQ(cat.halos.size(), 1u);
+  const Halo& h = cat.halos[0];
+  std::printf("open NFW: M200 %.4g (%.4g), r200 %.2f (%.2f), offset %.2f kpc, %zu members of %zu\n", h.m200, m200,
+              h.r200, r200_of(d, m200), norm(h.centre - ctr), h.n_members, d.particles.size());
+  EXPECT_NEAR(h.m200 / m200, 1.0, 0.025);
+  EXPECT_LT(norm(h.centre - ctr), 0.05 * r200_of(d, m200) / c);
+}
+
 TEST(Halos, PotentialCentreAndNeighbours) {
   // A big halo and a small one at 2.5 r200_big: both measured locally (the small halo's M200 is
   // not captured by its big neighbour), sorted by M200, centres at the potential minima.
