@@ -105,6 +105,8 @@ for line in open(d + "/halos.csv"):
 a = np.array(rows)
 cols = [h.split(" [")[0] for h in header]
 check(all(" [" in h and h.endswith("]") for h in header), "CSV units")
+check("CenterComoving_x [ckpc/h]" in header and "R200 [kpc]" in header, "CSV comoving units: %s" % header)
+check(g["CenterComoving"].attrs["units"].decode() == "ckpc/h", "HDF5 comoving units")
 check(a.shape[0] == n, "CSV rows")
 check(np.allclose(a[:, cols.index("M200")], m200, rtol=1e-9), "CSV M200")
 check(np.allclose(a[:, cols.index("Center_x")], g["Center"][:, 0], rtol=1e-9), "CSV Center_x")

@@ -422,8 +422,8 @@ TEST(HalosGadget, CatalogueAndLargestHalo) {
               cat.fof.groups.size(), cat.fof.groups[0].size(), cat.halos.size(), cat.n_without_r200, h.m200, h.r200,
               h.centre.x, h.centre.y, h.centre.z, h.n_members, h.mass_fof * d.hubble);
   // The reference FoF (SOURCE.md, approximate): 65 groups of >= 32, the largest with 777 DM.
-  EXPECT_NEAR(double(cat.fof.groups.size()), 65, 5);
-  EXPECT_NEAR(double(cat.fof.groups[0].size()), 777, 15);
+  EXPECT_EQ(cat.fof.groups.size(), 65u);  // also equal to an independent scipy FoF (test_cli_halos)
+  EXPECT_EQ(cat.fof.groups[0].size(), 777u);
   // (V / N)^(1/3) in physical kpc; GADGET's UnitLength_in_cm = 3.08568e21 is 1 kpc to 6e-6.
   EXPECT_NEAR(cat.fof.mean_separation, d.particles.box.length.x / 32, 1e-9 * cat.fof.mean_separation);
   EXPECT_NEAR(cat.fof.mean_separation, 50000 / 0.7 / 32, 1e-4 * cat.fof.mean_separation);

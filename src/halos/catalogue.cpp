@@ -45,7 +45,14 @@ void members_com(const Particles& p, const std::vector<uint32_t>& g, Vec3& com, 
   r_max = std::sqrt(r2);
 }
 
+// Unit name of the snapshot's own length: "ckpc/h" (GADGET units), "cMpc", ... when the
+// conversion is recognised, else "code length (1 = X physical kpc)".
 std::string code_length_label(const analysis::Dataset& d) {
+  const double hh = d.cosmological && d.format != "swift" ? d.hubble : 1.0;
+  const double unit = d.code_length * hh / d.a;  // kpc (or kpc/h) per code unit, comoving
+  const std::string pre = d.cosmological ? "c" : "", post = hh != 1.0 ? "/h" : "";
+  if (std::abs(unit - 1) < 1e-4) return pre + "kpc" + post;
+  if (std::abs(unit / 1000 - 1) < 1e-4) return pre + "Mpc" + post;
   char b[128];
   std::snprintf(b, sizeof b, "code length (1 = %.10g physical kpc)", d.code_length);
   return b;
@@ -259,7 +266,7 @@ void write_catalogue_hdf5(const std::string& path, const analysis::Dataset& d, c
 void write_catalogue_csv(const std::string& path, const analysis::Dataset& d, const Catalogue& c,
                          const HaloOptions& o) {
   using analysis::CsvColumn;
-  const std::string code = d.cosmological ? "comoving code length" : "code length";
+  const std::string code = code_length_label(d);
   std::vector<CsvColumn> cols = {{"FoFGroup", "-", {}},    {"NumMembers", "-", {}},     {"MassFoF", "Msun", {}},
                                  {"M200", "Msun", {}},     {"R200", "kpc", {}},         {"M500", "Msun", {}},
                                  {"R500", "kpc", {}},      {"Center_x", "kpc", {}},     {"Center_y", "kpc", {}},
