@@ -4,9 +4,11 @@
 // particles; a group is a connected set of friends (the transitive closure).
 //
 // Algorithm: the linked points are put in Morton order, one tree::Octree over them, and every
-// point visits its neighbours within l (Octree::for_each_in_radius, minimum image along periodic
-// dimensions) and unites the two sets in a lock-free union-find (parent pointers always to the
-// smaller index, so the forest has no cycles whatever the thread interleaving; path halving).
+// point walks the tree's nodes for its neighbours within l (minimum image along periodic
+// dimensions; the same set as Octree::for_each_in_radius) and unites the two sets in a lock-free
+// union-find (parent pointers always to the smaller index, so the forest has no cycles whatever
+// the thread interleaving; path halving). Two exact shortcuts: a node smaller than l (diagonal)
+// is united once up front, and such a node lying wholly within l of the point costs one union.
 // The partition is unique, so the groups do not depend on the thread count; numbering is
 // deterministic: by descending size, ties by the lowest member index.
 //
