@@ -339,7 +339,9 @@ Dataset load_isph(const std::string& path, const LoadOptions& opt) {
     const double a = d.a;
     const double L = meta.units.length_cm / cgs::kpc * a;
     const double M = meta.units.mass_g / cgs::Msun;
-    const double V = meta.units.velocity_cm_s / cgs::km_s * (meta.comoving ? std::sqrt(a) : 1.0);
+    // read_snapshot returns the integrator state: for comoving runs the canonical velocity
+    // w = a^2 dx/dt, so v_pec = a dx/dt = w / a.
+    const double V = meta.units.velocity_cm_s / cgs::km_s * (meta.comoving ? 1.0 / a : 1.0);
     const double U = std::pow(meta.units.velocity_cm_s / cgs::km_s, 2);
     for (std::size_t i = 0; i < p.size(); ++i) {
       p.x[i] *= L; p.y[i] *= L; p.z[i] *= L;

@@ -2,6 +2,7 @@
 // This is the one list a user reads to know what a parameter file may contain (docs/PARAMETERS.md
 // is generated from it by `isph params`).
 #include "core/config.hpp"
+#include "cosmology/config.hpp"
 
 namespace isph {
 
@@ -120,6 +121,12 @@ Schema build() {
   s.add(def("potential.center", T::Vec3, Vec3{0, 0, 0}, "centre of the potential"));
   s.add(ranged(def("potential.softening", T::Float, 0.0, "softening of the point mass"), 0.0, {}));
   s.add(ranged(def("potential.timestep_eta", T::Float, 0.05, "dt <= eta * dynamical time at the particle's radius"), 0.0, 10.0, true));
+
+  // [cosmology] (paper Sect. 3 values as defaults; the same keys as `isph ics box`)
+  s.add(def("cosmology.comoving", T::Bool, false,
+            "comoving integration: the ICs' Header Time is the starting scale factor a, run.t_end the "
+            "final a, integrator.dt_max and output intervals are in ln a; needs run.units = \"gadget\""));
+  cosmology::add_cosmology_keys(s);
   return s;
 }
 

@@ -14,6 +14,7 @@
 #include <limits>
 
 #include "core/error.hpp"
+#include "cosmology/config.hpp"
 #include "ics/problems.hpp"
 #include "io/snapshot.hpp"
 #include "kernels/sph_kernels.hpp"
@@ -32,6 +33,20 @@ IntegratorParams IntegratorParams::from_config(const Config& cfg) {
   p.limiter_bins = static_cast<int>(std::lround(std::log2(static_cast<double>(ratio))));
   p.global_steps = cfg.get_bool("integrator.global_steps");
   return p;
+}
+
+double Simulation::time() const { return cosmo_ ? std::exp(tau()) : tau(); }
+
+double Simulation::a_at(int64_t ti) const { return std::exp(timeline_.time_of(ti)); }
+
+double Simulation::kick_factor(int64_t ti0, int64_t ti1) const {
+  if (!cosmo_) return timeline_.dt_of(ti1 - ti0);
+  return ti1 == ti0 ? 0.0 : cosmo_->dt_integral(a_at(ti0), a_at(ti1), 1.0);
+}
+
+double Simulation::drift_factor(int64_t ti0, int64_t ti1) const {
+  if (!cosmo_) return timeline_.dt_of(ti1 - ti0);
+  return ti1 == ti0 ? 0.0 : cosmo_->dt_integral(a_at(ti0), a_at(ti1), 2.0);
 }
 
 namespace {
@@ -98,6 +113,13 @@ void Simulation::setup_params() {
   hp_ = hydro::HydroParams::from_config(cfg_);
   ip_ = IntegratorParams::from_config(cfg_);
   pot_ = external::Potential::from_config(cfg_, units_.G);
+  if (cfg_.get_bool("cosmology.comoving")) {
+    if (units_.name != "gadget")
+      cfg_.fail("cosmology.comoving", "comoving integration needs run.units = \"gadget\" (kpc/h, 1e10 Msun/h, km/s)");
+    if (pot_.active()) cfg_.fail("potential.type", "a static external potential cannot be used in a comoving run");
+    // H0 = 100 h km/s/Mpc = 0.1 km/s per kpc/h in GADGET units.
+    cosmo_ = std::make_unique<cosmology::Background>(cosmology::parameters_from_config(cfg_), 0.1);
+  }
   if (cfg_.get_float("hydro.alpha_min") > cfg_.get_float("hydro.alpha_max"))
     cfg_.fail("hydro.alpha_min", "must not exceed hydro.alpha_max");
   if (const int64_t th = cfg_.get_int("run.threads"); th > 0) omp_set_num_threads(static_cast<int>(th));
@@ -144,9 +166,28 @@ void Simulation::start_from_ics(InitialConditions ics) {
   if (ics.internal_energy.size() != ng)
     throw Error("initial conditions: " + std::to_string(ics.internal_energy.size()) +
                 " internal energies for " + std::to_string(ng) + " gas particles");
-  // Timeline: t_end - t_begin is a whole number of bin-0 steps (dt_max shrinks to fit).
-  timeline_.t_begin = p_.time;
-  const double t_end = cfg_.get_float("run.t_end");
+  // Timeline: t_end - t_begin is a whole number of bin-0 steps (dt_max shrinks to fit). Comoving
+  // runs: the timeline runs in ln a from the ICs' scale factor (Header Time) to ln(run.t_end).
+  if (cosmo_) {
+    if (ng > 0)
+      cfg_.fail("cosmology.comoving", "comoving integration of gas (hydro and entropy in comoving variables) is "
+                                      "not implemented yet; use dark-matter-only ICs (isph ics box with box.gas = false)");
+    if (!(p_.time > 0 && p_.time <= 1))
+      throw InputError(ics.description, "Header/Time", "a comoving run needs the starting scale factor a in (0, 1] as "
+                                                       "Header Time; it is " + std::to_string(p_.time));
+    if (!(cfg_.get_float("run.t_end") > p_.time))
+      cfg_.fail("run.t_end", "is the final scale factor in a comoving run and must exceed the ICs' a = " +
+                                 std::to_string(p_.time));
+    // GADGET ICs velocities are u = v_pec / sqrt(a); the state is w = a^2 dx/dt = a v_pec = a^1.5 u.
+    const double s = std::pow(p_.time, 1.5);
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      p_.vx[i] *= s;
+      p_.vy[i] *= s;
+      p_.vz[i] *= s;
+    }
+  }
+  timeline_.t_begin = cosmo_ ? std::log(p_.time) : p_.time;
+  const double t_end = cosmo_ ? std::log(cfg_.get_float("run.t_end")) : cfg_.get_float("run.t_end");
   if (!(t_end > timeline_.t_begin))
     cfg_.fail("run.t_end", "must be larger than the initial time " + std::to_string(p_.time));
   const double span = t_end - timeline_.t_begin;
@@ -237,7 +278,10 @@ void Simulation::start_from_restart(Particles p, const SnapshotMeta& meta) {
   timeline_.max_bins = meta.max_bins;
   if (!(meta.dt_max > 0) || meta.max_bins <= 0)
     throw InputError(path, "ISPH", "not a restartable ISPH snapshot (no integrator state)");
-  const double t_end = cfg_.get_float("run.t_end");
+  if (meta.comoving != (cosmo_ != nullptr))
+    cfg_.fail("cosmology.comoving", std::string("the restart snapshot comes from a ") +
+                                        (meta.comoving ? "comoving" : "non-comoving") + " run");
+  const double t_end = cosmo_ ? std::log(cfg_.get_float("run.t_end")) : cfg_.get_float("run.t_end");
   const double n0 = std::round((t_end - timeline_.t_begin) / timeline_.dt_max);
   if (std::abs(timeline_.t_begin + n0 * timeline_.dt_max - t_end) > 1e-9 * std::max(1.0, std::abs(t_end)))
     cfg_.fail("run.t_end", "on restart, t_end - t_begin must stay a whole number of dt_max = " +
@@ -252,7 +296,7 @@ void Simulation::start_from_restart(Particles p, const SnapshotMeta& meta) {
     snap_ticks_ = static_cast<int64_t>(k) * timeline_.ticks_per_bin0();
   }
   energy_.open(out_dir_ + "/energy.csv", true, time());
-  const double t = time();
+  const double t = tau();
   next_energy_time_ = energy_interval_ > 0 ? t + energy_interval_ : t;
   spdlog::info("restart from {} at t = {} (step {})", path, t, step_);
 }
@@ -424,7 +468,8 @@ void Simulation::open_kick() {
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < p_.size(); ++i) {
     if (p_.ti_begin[i] != ti_current_) continue;
-    const double dt2 = 0.5 * static_cast<double>(p_.ti_end[i] - p_.ti_begin[i]) * tick;
+    const double dt2 = cosmo_ ? kick_factor(p_.ti_begin[i], (p_.ti_begin[i] + p_.ti_end[i]) / 2)
+                              : 0.5 * static_cast<double>(p_.ti_end[i] - p_.ti_begin[i]) * tick;
     p_.vx[i] += p_.ax[i] * dt2;
     p_.vy[i] += p_.ay[i] * dt2;
     p_.vz[i] += p_.az[i] * dt2;
@@ -437,7 +482,7 @@ int64_t Simulation::drift_to_next() {
   int64_t ti_next = timeline_.ti_end;
   for (std::size_t i = 0; i < p_.size(); ++i) ti_next = std::min(ti_next, p_.ti_end[i]);
   const double tick = timeline_.tick();
-  const double dt = static_cast<double>(ti_next - ti_current_) * tick;
+  const double dt = drift_factor(ti_current_, ti_next);  // dt, or int dt / a^2 (comoving)
   const std::size_t ng = p_.n_gas();
   auto& g = p_.gas;
   const double gamma = hp_.gamma;
@@ -473,7 +518,7 @@ void Simulation::close_kick(std::span<const uint32_t> active_all) {
   std::vector<double> dts;
   for (uint32_t i : active_all) {
     const double dt = static_cast<double>(p_.ti_end[i] - p_.ti_begin[i]) * tick;
-    const double dt2 = 0.5 * dt;
+    const double dt2 = cosmo_ ? kick_factor((p_.ti_begin[i] + p_.ti_end[i]) / 2, p_.ti_end[i]) : 0.5 * dt;
     p_.vx[i] += p_.ax[i] * dt2;
     p_.vy[i] += p_.ay[i] * dt2;
     p_.vz[i] += p_.az[i] * dt2;
@@ -499,7 +544,7 @@ EnergyRow Simulation::energy() const {
   double ek = 0, eth = 0, ep = 0, px = 0, py = 0, pz = 0, lx = 0, ly = 0, lz = 0;
 #pragma omp parallel for reduction(+ : ek, eth, ep, px, py, pz, lx, ly, lz) schedule(static)
   for (std::size_t i = 0; i < p_.size(); ++i) {
-    Vec3 v = p_.vel(i);
+    Vec3 v = cosmo_ ? p_.vel(i) * (1.0 / std::exp(tau())) : p_.vel(i);  // comoving: v_pec = w / a
     if (i < ng) {
       v = {g.vpx[i], g.vpy[i], g.vpz[i]};
       eth += p_.mass[i] * g.entropy_pred[i] * std::pow(g.rho[i], gm1) / gm1;
@@ -527,6 +572,12 @@ void Simulation::write_snapshot(int index) {
   PhaseTimer t{phase_s_, "snapshots"};
   SnapshotMeta meta;
   meta.time = time();
+  if (cosmo_) {
+    meta.comoving = true;
+    meta.redshift = 1.0 / meta.time - 1.0;
+    meta.omega0 = cosmo_->params().omega_m;
+    meta.omega_lambda = cosmo_->params().omega_lambda;
+  }
   meta.units = units_;
   meta.hubble_param = units_.hubble;
   meta.used_parameters = cfg_.to_toml();
@@ -543,7 +594,7 @@ void Simulation::write_snapshot(int index) {
 }
 
 void Simulation::maybe_outputs(bool force_final) {
-  const double t = time();
+  const double t = tau();  // energy_interval is in timeline units (ln a when comoving)
   if (energy_interval_ <= 0 || t >= next_energy_time_ - 1e-12 * std::max(1.0, std::abs(t)) || force_final) {
     energy_.write(energy());
     if (energy_interval_ > 0)
@@ -559,18 +610,23 @@ void Simulation::maybe_outputs(bool force_final) {
 }
 
 void Simulation::log_progress(std::size_t n_active, double dt) {
-  const double t = time(), t_end = timeline_.time_of(timeline_.ti_end);
+  const double t = tau(), t_end = timeline_.time_of(timeline_.ti_end);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
   const double frac = (t - t_wall_start_sim_) / std::max(1e-300, t_end - t_wall_start_sim_);
   const double eta = frac > 0 ? wall * (1 - frac) / frac : 0;
-  spdlog::info("step {:>7} t = {:<12.6g} dt = {:<11.4g} active {:>9}/{:<9} ETA {:.0f}:{:02.0f}", step_, t,
-               dt, n_active, p_.size(), std::floor(eta / 60), std::fmod(eta, 60.0));
+  if (cosmo_)
+    spdlog::info("step {:>7} a = {:<10.6g} z = {:<9.4g} dln a = {:<11.4g} active {:>9}/{:<9} ETA {:.0f}:{:02.0f}",
+                 step_, std::exp(t), 1.0 / std::exp(t) - 1.0, dt, n_active, p_.size(), std::floor(eta / 60),
+                 std::fmod(eta, 60.0));
+  else
+    spdlog::info("step {:>7} t = {:<12.6g} dt = {:<11.4g} active {:>9}/{:<9} ETA {:.0f}:{:02.0f}", step_, t,
+                 dt, n_active, p_.size(), std::floor(eta / 60), std::fmod(eta, 60.0));
 }
 
 int64_t Simulation::run() {
   const int64_t max_steps = cfg_.get_int("run.max_steps");
   const int64_t log_every = cfg_.get_int("output.log_interval");
-  t_wall_start_sim_ = time();
+  t_wall_start_sim_ = tau();
   wall_start_ = std::chrono::steady_clock::now();
   std::vector<uint32_t> active_all, active_gas;
   const std::size_t ng = p_.n_gas();

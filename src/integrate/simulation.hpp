@@ -13,6 +13,7 @@
 #include "core/initial_conditions.hpp"
 #include "core/particles.hpp"
 #include "core/units.hpp"
+#include "cosmology/background.hpp"
 #include "external/potentials.hpp"
 #include "hydro/hydro.hpp"
 #include "integrate/energy_log.hpp"
@@ -47,7 +48,9 @@ class Simulation {
 
   const Particles& particles() const { return p_; }
   Particles& particles() { return p_; }
-  double time() const { return timeline_.time_of(ti_current_); }
+  // Simulation time; for comoving runs the scale factor a (the timeline itself runs in ln a).
+  double time() const;
+  bool comoving() const { return cosmo_ != nullptr; }
   int64_t steps() const { return step_; }
   const hydro::HydroStats& hydro_stats() const { return hstats_; }
   EnergyRow energy() const;
@@ -70,8 +73,17 @@ class Simulation {
   void maybe_outputs(bool force_final);
   void log_progress(std::size_t n_active, double dt);
 
+  // Comoving integration (cosmology.comoving): timeline variable tau = ln a; positions comoving,
+  // velocities canonical w = a^2 dx/dt (GADGET-2 convention), so that the drift of x is w times
+  // int dt / a^2 and the gravitational kick of w is g times int dt / a (Springel 2005).
+  double tau() const { return timeline_.time_of(ti_current_); }
+  double a_at(int64_t ti) const;
+  double kick_factor(int64_t ti0, int64_t ti1) const;   // int dt / a over [ti0, ti1]; dt if static
+  double drift_factor(int64_t ti0, int64_t ti1) const;  // int dt / a^2; dt if static
+
   Config cfg_;
   RunOptions opt_;
+  std::unique_ptr<cosmology::Background> cosmo_;
   Particles p_;
   UnitSystem units_;
   hydro::HydroParams hp_;

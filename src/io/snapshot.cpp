@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <limits>
 #include <regex>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -104,6 +105,9 @@ void write_unit_attrs(const Group& g, const std::string& name, const Dims& d,
   o.write_attr<double>("to_cgs", std::pow(L, l) * std::pow(M, m) * std::pow(V, v));
 }
 
+// Comoving runs: the exact canonical velocities a^2 dx/dt (code units) beside GADGET's Velocities.
+constexpr const char* kCanonicalVelocities = "ISPHCanonicalVelocities";
+
 template <class T>
 void write_field(const Group& g, const FieldDef& f, Particles& p, std::size_t off, std::size_t n,
                  const SnapshotMeta& meta) {
@@ -115,6 +119,15 @@ void write_field(const Group& g, const FieldDef& f, Particles& p, std::size_t of
   if constexpr (std::is_floating_point_v<T>)
     if (f.scale != 1)
       for (auto& b : buf) b *= f.scale;
+  if constexpr (std::is_floating_point_v<T>) {
+    if (meta.comoving && std::string_view(f.name) == "Velocities") {
+      // Comoving runs hold the canonical momentum per mass w = a^2 dx/dt; the file gets GADGET's
+      // u = w / a^(3/2) (= v_pec / sqrt(a), a_scaling 0.5), and w itself, exactly, for restarts.
+      g.write_dataset<T>(kCanonicalVelocities, buf, f.ncomp);
+      const double s = std::pow(meta.time, -1.5);
+      for (auto& b : buf) b *= s;
+    }
+  }
   g.write_dataset<T>(f.name, buf, f.ncomp);
   write_unit_attrs(g, f.name, f.dims, meta);
 }
@@ -122,7 +135,9 @@ void write_field(const Group& g, const FieldDef& f, Particles& p, std::size_t of
 template <class T>
 void read_field(const Group& g, const FieldDef& f, Particles& p, std::size_t off, std::size_t n) {
   if (static_cast<std::vector<T>*>(f.column(p, 0))->empty()) return;  // not allocated: not wanted
-  const std::vector<T> buf = g.read_dataset<T>(f.name, n, f.ncomp);
+  // Restarts of comoving runs read the exact canonical velocities (see write_field).
+  const bool canonical = std::string_view(f.name) == "Velocities" && g.has(kCanonicalVelocities);
+  const std::vector<T> buf = g.read_dataset<T>(canonical ? kCanonicalVelocities : f.name, n, f.ncomp);
   for (int c = 0; c < f.ncomp; ++c) {
     auto& col = *static_cast<std::vector<T>*>(f.column(p, c));
     for (std::size_t i = 0; i < n; ++i) col[off + i] = buf[i * f.ncomp + c];
