@@ -61,3 +61,5 @@ set_tests_properties(yt_run_sod PROPERTIES FIXTURES_SETUP yt_run)
 add_test(NAME yt_load_run_sod
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/yt_load_run.py ${PROJECT_BINARY_DIR}/yt_run_sod/snapshot_000.hdf5)
 set_tests_properties(yt_load_run_sod PROPERTIES FIXTURES_REQUIRED yt_run TIMEOUT 600)
+# Self-gravity (src/gravity): tree vs direct summation, TreePM vs Ewald, Plummer and Evrard runs.
+isph_test(test_gravity LIBS isph_gravity isph_ics)

@@ -51,7 +51,7 @@ Schema build() {
   // [ics]
   s.add(opt("ics.file", T::String, "GADGET-layout HDF5 initial conditions"));
   s.add(choice(opt("ics.problem", T::String, "built-in test problem"),
-               {"sod", "sedov", "gresho", "kelvin_helmholtz", "square", "noh", "uniform"}));
+               {"sod", "sedov", "gresho", "kelvin_helmholtz", "square", "noh", "uniform", "plummer", "evrard"}));
   s.add(ranged(def("ics.resolution", T::Int, int64_t{32}, "particles per unit length of the lattice/glass (test problems)"), 4.0, 4096.0));
   s.add(choice(def("ics.arrangement", T::String, std::string("lattice"), "particle arrangement of test problems"),
                {"lattice", "glass"}));
@@ -120,6 +120,25 @@ Schema build() {
   s.add(def("potential.center", T::Vec3, Vec3{0, 0, 0}, "centre of the potential"));
   s.add(ranged(def("potential.softening", T::Float, 0.0, "softening of the point mass"), 0.0, {}));
   s.add(ranged(def("potential.timestep_eta", T::Float, 0.05, "dt <= eta * dynamical time at the particle's radius"), 0.0, 10.0, true));
+
+  // [gravity] (self-gravity: tree, TreePM in periodic cubes; src/gravity) and its test problems
+  s.add(ranged(def("ics.plummer.particles", T::Int, int64_t{10000}, "plummer: number of particles"), 2.0, 1e9));
+  s.add(ranged(def("ics.plummer.r_max", T::Float, 20.0, "plummer: truncation radius (units of a)"), 1.0, 1e4));
+  s.add(def("gravity.enabled", T::Bool, false, "self-gravity of all particle types"));
+  s.add(choice(def("gravity.opening", T::String, std::string("relative"),
+                   "tree opening: relative (GADGET-2: G M l^2 / r^4 <= alpha |a_old|) or geometric (l / r < theta)"),
+               {"relative", "geometric"}));
+  s.add(ranged(def("gravity.alpha", T::Float, 0.005, "relative opening tolerance alpha"), 0.0, 1.0, true));
+  s.add(ranged(def("gravity.theta", T::Float, 0.7, "geometric opening angle (also the first force evaluation)"), 0.0, 2.0, true));
+  s.add(def("gravity.quadrupole", T::Bool, true, "quadrupole terms of tree nodes"));
+  s.add(choice(def("gravity.softening", T::String, std::string("fixed"),
+                   "softening: fixed (softening_length), mass_scaled (eps = 15 kpc (m / 6.2e8 Msun)^(1/3), Sect. 3) or ics (Softening dataset)"),
+               {"fixed", "mass_scaled", "ics"}));
+  s.add(ranged(def("gravity.softening_length", T::Float, 0.0, "Plummer-equivalent softening for softening = fixed (spline support 2.8 eps)"), 0.0, {}));
+  s.add(ranged(def("gravity.pm_grid", T::Int, int64_t{0}, "TreePM mesh cells per side (0: pure tree; periodic boxes need > 0)"), 0.0, 4096.0));
+  s.add(ranged(def("gravity.asmth", T::Float, 1.25, "TreePM split r_s = asmth L / pm_grid"), 0.0, 10.0, true));
+  s.add(ranged(def("gravity.rcut", T::Float, 4.5, "TreePM short-range cutoff in units of r_s"), 0.0, 20.0, true));
+  s.add(ranged(def("gravity.timestep_eta", T::Float, 0.025, "dt <= sqrt(2 eta eps / |a|)"), 0.0, 10.0, true));
   return s;
 }
 

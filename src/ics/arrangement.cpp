@@ -19,18 +19,6 @@ using kernels::M4;
 
 // eta of h = eta (m / rho)^(1/3) for N_nn neighbours: N_nn = (4 pi / 3) (2 eta)^3.
 
-// SplitMix64: a portable, seedable generator (std distributions differ between libraries).
-struct SplitMix {
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-};
-
 Box periodic_box(const Vec3& L) {
   Box b;
   b.length = L;

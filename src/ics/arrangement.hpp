@@ -33,6 +33,18 @@ struct Points {
   void append(const Points& o);
 };
 
+// SplitMix64 (Steele, Lea & Flood 2014): the small deterministic generator of the ICs.
+struct SplitMix {
+  uint64_t s;
+  uint64_t next() {
+    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  // [0, 1)
+};
+
 enum class Arrangement { Lattice, Glass };
 Arrangement arrangement_from_name(const std::string& name);  // "lattice" | "glass"
 

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "ics/arrangement.hpp"
+#include "core/error.hpp"
 #include "kernels/sph_kernels.hpp"
 
 namespace isph::ics {
@@ -357,6 +358,97 @@ InitialConditions make_uniform(const Config& cfg, const Common& c) {
 
 }  // namespace
 
+// ---- plummer -----------------------------------------------------------------------------
+InitialConditions plummer_sphere(std::size_t n, uint64_t seed, double r_max) {
+  if (n < 2) throw Error("plummer: need at least 2 particles");
+  SplitMix rng{seed * 0x9E3779B97F4A7C15ull + 0x5EED};
+  const double x_max = std::pow(1.0 + 1.0 / (r_max * r_max), -1.5);  // M(<r_max)
+  InitialConditions ic;
+  Particles& P = ic.particles;
+  std::array<std::size_t, kNumTypes> counts{};
+  counts[1] = n;
+  P.resize(counts);
+  auto direction = [&](double len, double& a, double& b, double& c) {
+    const double ct = 2 * rng.uniform() - 1, phi = 2 * std::numbers::pi * rng.uniform();
+    const double st = std::sqrt(std::max(0.0, 1 - ct * ct));
+    a = len * st * std::cos(phi);
+    b = len * st * std::sin(phi);
+    c = len * ct;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    double X = 0;
+    while (!(X > 0)) X = rng.uniform() * x_max;
+    const double r = 1.0 / std::sqrt(std::pow(X, -2.0 / 3.0) - 1.0);
+    direction(r, P.x[i], P.y[i], P.z[i]);
+    // q = v / v_esc from g(q) = q^2 (1 - q^2)^(7/2) (max 0.0920 at q^2 = 2/9).
+    double q = 0;
+    for (;;) {
+      q = rng.uniform();
+      const double g = q * q * std::pow(1 - q * q, 3.5);
+      if (0.1 * rng.uniform() < g) break;
+    }
+    const double v_esc = std::sqrt(2.0) * std::pow(1.0 + r * r, -0.25);
+    direction(q * v_esc, P.vx[i], P.vy[i], P.vz[i]);
+    P.mass[i] = 1.0 / static_cast<double>(n);
+    P.id[i] = i + 1;
+  }
+  Vec3 cm{}, cv{};
+  for (std::size_t i = 0; i < n; ++i) {
+    cm += P.pos(i) * P.mass[i];
+    cv += P.vel(i) * P.mass[i];
+  }
+  const double L = 2 * r_max;
+  for (std::size_t i = 0; i < n; ++i) {
+    P.x[i] += 0.5 * L - cm.x;
+    P.y[i] += 0.5 * L - cm.y;
+    P.z[i] += 0.5 * L - cm.z;
+    P.vx[i] -= cv.x;
+    P.vy[i] -= cv.y;
+    P.vz[i] -= cv.z;
+  }
+  P.box = make_box({L, L, L}, false);
+  std::ostringstream o;
+  o << "plummer (G = M = a = 1, " << n << " particles, r_max = " << r_max << ")";
+  ic.description = o.str();
+  return ic;
+}
+
+// ---- evrard ------------------------------------------------------------------------------
+InitialConditions evrard_sphere(const Config& cfg) {
+  reject_box_size(cfg, "evrard");
+  const Common c = read_common(cfg);
+  const double d = 1.0 / c.resolution;
+  const std::size_t nb = 2 * static_cast<std::size_t>(c.resolution);
+  Points all = block(c, {nb, nb, nb}, {d, d, d}, 1);
+  Points sphere;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const double dx = all.x[i] - 1, dy = all.y[i] - 1, dz = all.z[i] - 1;
+    const double r0 = std::sqrt(dx * dx + dy * dy + dz * dz);
+    if (!(r0 < 1.0) || r0 == 0) continue;
+    const double f = std::sqrt(r0);  // r = r0^(3/2): M(<r) = r0^3 = r^2
+    sphere.push(1 + dx * f, 1 + dy * f, 1 + dz * f);
+  }
+  const double m = 1.0 / static_cast<double>(sphere.size()), u = 0.05;
+  Builder b;
+  b.add(sphere, m, 1.0, 0.0);
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    const double dx = b.pts.x[i] - 1, dy = b.pts.y[i] - 1, dz = b.pts.z[i] - 1;
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    b.rho[i] = 1.0 / (2 * std::numbers::pi * r);
+    b.pressure[i] = (c.gamma - 1) * b.rho[i] * u;
+  }
+  return finish(b, make_box({2, 2, 2}, false), c, "evrard");
+}
+
+namespace {
+InitialConditions make_plummer(const Config& cfg) {
+  reject_box_size(cfg, "plummer");
+  return plummer_sphere(static_cast<std::size_t>(cfg.get_int("ics.plummer.particles")),
+                        static_cast<uint64_t>(cfg.get_int("run.seed")),
+                        cfg.get_float("ics.plummer.r_max"));
+}
+}  // namespace
+
 InitialConditions make_problem(const Config& cfg) {
   if (!cfg.has("ics.problem")) cfg.fail("ics.problem", "no built-in problem named");
   const std::string name = cfg.get_string("ics.problem");
@@ -369,6 +461,8 @@ InitialConditions make_problem(const Config& cfg) {
   else if (name == "square") ic = make_square(cfg, c);
   else if (name == "noh") ic = make_noh(cfg, c);
   else if (name == "uniform") ic = make_uniform(cfg, c);
+  else if (name == "plummer") ic = make_plummer(cfg);
+  else if (name == "evrard") ic = evrard_sphere(cfg);
   else cfg.fail("ics.problem", "unknown problem '" + name + "'");
   if (cfg.has("ics.periodic")) {
     const bool p = cfg.get_bool("ics.periodic");

@@ -70,6 +70,12 @@ class Octree {
   const double* x() const { return x_; }
   const double* y() const { return y_; }
   const double* z() const { return z_; }
+  // Coordinates in tree-slot order (node k holds slots nodes()[k].first .. first+count) and the
+  // slot -> point index map (gravity walks nodes and slots directly).
+  const double* slot_x() const { return px_; }
+  const double* slot_y() const { return py_; }
+  const double* slot_z() const { return pz_; }
+  uint32_t point_of(uint32_t slot) const { return identity_ ? slot : idx_[slot]; }
 
  private:
   friend struct ListBuilder;

@@ -1,0 +1,44 @@
+#pragma once
+// Radial Green's functions of the gravity solvers and their derivatives, for the multipole
+// expansion of tree nodes (tree_gravity.cpp). For phi(r) = -G g(r) per unit mass, with
+// g1 = g'/r, g2 = g1'/r, g3 = g2'/r the expansion of sum_j m_j g(|d - s_j|) about the centre of
+// mass (d = x_target - com, S = sum m s s^T) is, to second order,
+//   Phi = -G [M g + (tr S g1 + d.S.d g2) / 2]
+//   a   =  G [M g1 d + (tr S g2 d + 2 g2 S d + g3 (d.S.d) d) / 2].
+#include <cmath>
+#include <numbers>
+
+namespace isph::gravity::detail {
+
+struct Radial {
+  double g, g1, g2, g3;
+};
+
+// Newtonian 1/r.
+inline Radial newtonian(double r) {
+  const double ir = 1.0 / r, ir2 = ir * ir, ir3 = ir2 * ir;
+  return {ir, -ir3, 3.0 * ir3 * ir2, -15.0 * ir3 * ir2 * ir2};
+}
+
+// TreePM short range (Springel 2005, eq. 20): g = erfc(r / 2 r_s) / r.
+// With E = erfc(r / 2 r_s), e = exp(-r^2 / 4 r_s^2), c = 1 / (r_s sqrt(pi)), b = 1 / (2 r_s^2):
+//   g1 = -E/r^3 - c e/r^2,  g2 = 3E/r^5 + 3 c e/r^4 + c b e/r^2,
+//   g3 = -15E/r^7 - 15 c e/r^6 - 5 c b e/r^4 - c b^2 e/r^2.
+inline Radial truncated(double r, double rs) {
+  const double E = std::erfc(0.5 * r / rs), e = std::exp(-0.25 * r * r / (rs * rs));
+  const double c = 1.0 / (rs * std::sqrt(std::numbers::pi)), b = 0.5 / (rs * rs);
+  const double ir = 1.0 / r, ir2 = ir * ir;
+  const double ce = c * e;
+  return {E * ir, -E * ir2 * ir - ce * ir2,
+          3 * E * ir2 * ir2 * ir + 3 * ce * ir2 * ir2 + ce * b * ir2,
+          -15 * E * ir2 * ir2 * ir2 * ir - 15 * ce * ir2 * ir2 * ir2 - 5 * ce * b * ir2 * ir2 - ce * b * b * ir2};
+}
+
+// Short-range truncation factors for a particle pair: force and potential multipliers.
+inline void truncation_factors(double r, double rs, double& force, double& pot) {
+  const double u = 0.5 * r / rs;
+  pot = std::erfc(u);
+  force = pot + 2.0 * u / std::sqrt(std::numbers::pi) * std::exp(-u * u);
+}
+
+}  // namespace isph::gravity::detail

@@ -1,0 +1,45 @@
+#pragma once
+// Gravitational softening: the cubic-spline softened point mass of Monaghan & Lattanzio (1985)
+// in the form of GADGET-2 (Springel 2005, eqs. 4-5 and the force-kernel code): the density of a
+// softened particle is the M4 spline W(r, h) with support h = 2.8 eps, so that the potential at
+// r = 0 equals that of a Plummer sphere of scale eps (-G m / eps), and the force is exactly
+// Newtonian for r >= h. The per-pair softening is max(eps_i, eps_j).
+#include <cmath>
+
+#include "core/units.hpp"
+
+namespace isph::gravity {
+
+inline constexpr double kSplineSupport = 2.8;  // h = 2.8 eps (Plummer-equivalent eps)
+
+// Force and potential factors of a unit mass at distance r with spline support h:
+// acceleration = -G m f * (x_target - x_source), potential = G m phi (phi < 0).
+struct SplineFactors {
+  double f;    // ~ 1 / r^3 for r >= h
+  double phi;  // ~ -1 / r for r >= h
+};
+
+inline SplineFactors spline_softened(double r, double h) {
+  if (r >= h) {
+    const double ir = 1.0 / r;
+    return {ir * ir * ir, -ir};
+  }
+  const double ih = 1.0 / h, u = r * ih, u2 = u * u;
+  const double ih3 = ih * ih * ih;
+  if (u < 0.5) {
+    return {ih3 * (10.666666666667 + u2 * (32.0 * u - 38.4)),
+            ih * (-2.8 + u2 * (5.333333333333 + u2 * (6.4 * u - 9.6)))};
+  }
+  const double iu = 1.0 / u;
+  return {ih3 * (21.333333333333 - 48.0 * u + 38.4 * u2 - 10.666666666667 * u2 * u -
+                 0.066666666667 * iu * iu * iu),
+          ih * (-3.2 + 0.066666666667 * iu + u2 * (10.666666666667 + u * (-16.0 + u * (9.6 - 2.133333333333 * u))))};
+}
+
+// The softening rule of Sect. 3 of the paper: eps_i = 15 kpc (m_i / 6.2e8 Msun)^(1/3) (physical
+// kpc and Msun, no h). The mass is in code units of `units` and so is the result (for GADGET
+// units, kpc/h and 1e10 Msun/h, the h factors follow from the UnitSystem). Throws for the
+// dimensionless unit system, where kpc and Msun have no meaning.
+double mass_scaled_softening(double mass_code, const UnitSystem& units);
+
+}  // namespace isph::gravity
