@@ -63,3 +63,4 @@ add_test(NAME yt_load_run_sod
 set_tests_properties(yt_load_run_sod PROPERTIES FIXTURES_REQUIRED yt_run TIMEOUT 600)
 # Self-gravity (src/gravity): tree vs direct summation, TreePM vs Ewald, Plummer and Evrard runs.
 isph_test(test_gravity LIBS isph_gravity isph_ics)
+isph_test(test_gravity_engine LIBS isph_integrate)

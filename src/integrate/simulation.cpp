@@ -63,6 +63,7 @@ Simulation::Simulation(Config cfg, RunOptions opt) : cfg_(std::move(cfg)), opt_(
   if (!opt_.restart_snapshot.empty()) {
     SnapshotMeta meta;
     Particles p = read_snapshot(opt_.restart_snapshot, &meta);
+    setup_gravity(p.box);
     setup_outputs();
     start_from_restart(std::move(p), meta);
     return;
@@ -80,6 +81,7 @@ Simulation::Simulation(Config cfg, RunOptions opt) : cfg_(std::move(cfg)), opt_(
   } else {
     ics = ics::make_problem(cfg_);
   }
+  setup_gravity(ics.particles.box);
   setup_outputs();
   start_from_ics(std::move(ics));
 }
@@ -87,6 +89,7 @@ Simulation::Simulation(Config cfg, RunOptions opt) : cfg_(std::move(cfg)), opt_(
 Simulation::Simulation(Config cfg, RunOptions opt, InitialConditions ics)
     : cfg_(std::move(cfg)), opt_(std::move(opt)) {
   setup_params();
+  setup_gravity(ics.particles.box);
   setup_outputs();
   start_from_ics(std::move(ics));
 }
@@ -98,6 +101,7 @@ void Simulation::setup_params() {
   hp_ = hydro::HydroParams::from_config(cfg_);
   ip_ = IntegratorParams::from_config(cfg_);
   pot_ = external::Potential::from_config(cfg_, units_.G);
+  gp_ = gravity::GravityParams::from_config(cfg_);
   if (cfg_.get_float("hydro.alpha_min") > cfg_.get_float("hydro.alpha_max"))
     cfg_.fail("hydro.alpha_min", "must not exceed hydro.alpha_max");
   if (const int64_t th = cfg_.get_int("run.threads"); th > 0) omp_set_num_threads(static_cast<int>(th));
@@ -120,6 +124,17 @@ void Simulation::setup_outputs() {
   auto log = make_logger(out_dir_, opt_.quiet, restart);
   spdlog::set_default_logger(log);
   wall_start_ = std::chrono::steady_clock::now();
+}
+
+void Simulation::setup_gravity(const Box& box) {
+  if (!gp_.enabled) return;
+  try {
+    grav_ = std::make_unique<gravity::Solver>(gp_, units_.G, box);
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const Error& e) {
+    cfg_.fail("gravity.pm_grid", e.what());
+  }
 }
 
 std::string Simulation::snapshot_path(int index) const {
@@ -167,6 +182,13 @@ void Simulation::start_from_ics(InitialConditions ics) {
       double& c = k == 0 ? p_.x[i] : (k == 1 ? p_.y[i] : p_.z[i]);
       c = p_.box.wrap(c, k);
     }
+  if (grav_) {
+    try {
+      gravity::assign_softening(gp_, units_, p_);
+    } catch (const Error& e) {
+      cfg_.fail("gravity.softening", e.what());
+    }
+  }
   // Keep the ICs' u through the reorder by carrying it in the entropy slot until rho is known.
   auto& g = p_.gas;
   for (std::size_t i = 0; i < ng; ++i) g.entropy[i] = ics.internal_energy[i];
@@ -224,6 +246,11 @@ void Simulation::start_from_ics(InitialConditions ics) {
                ics.description, p_.count[0], p_.count[1], p_.count[2], p_.count[4],
                cfg_.get_string("hydro.gradients"), cfg_.get_string("hydro.kernel"),
                hp_.neighbours, omp_get_max_threads());
+  if (grav_)
+    spdlog::info("self-gravity: {}{}, opening {} (alpha {}, theta {}), {}", grav_->r_split() > 0 ? "TreePM, mesh " : "tree",
+                 grav_->r_split() > 0 ? std::to_string(gp_.pm_grid) + "^3" : std::string(),
+                 cfg_.get_string("gravity.opening"), gp_.tree.alpha, gp_.tree.theta,
+                 gp_.tree.quadrupole ? "quadrupole" : "monopole");
   spdlog::info("timeline: t = {} .. {}, dt_max = {:.6g}, {} bins", timeline_.t_begin, t_end,
                timeline_.dt_max, timeline_.max_bins);
   maybe_outputs(false);
@@ -260,6 +287,11 @@ void Simulation::start_from_restart(Particles p, const SnapshotMeta& meta) {
 void Simulation::compute_forces(std::span<const uint32_t> active_gas,
                                 std::span<const uint32_t> active_all) {
   const std::size_t ng = p_.n_gas();
+  if (grav_) {
+    // |a| of the previous step for the relative opening criterion (0 at the start: geometric).
+    a_old_.resize(p_.size());
+    for (uint32_t i : active_all) a_old_[i] = norm(p_.acc(i));
+  }
   if (ng > 0 && !active_gas.empty()) {
     {
       PhaseTimer t{phase_s_, "tree"};
@@ -288,20 +320,54 @@ void Simulation::compute_forces(std::span<const uint32_t> active_gas,
       hydro::compute_forces(p_, nl_, active_gas, hp_, hstats_);
     }
   }
+  if (grav_) {
+    PhaseTimer t{phase_s_, "gravity"};
+    grav_acc_.resize(active_all.size());
+    grav_pot_.resize(active_all.size());
+    grav_->compute(p_.x.data(), p_.y.data(), p_.z.data(), p_.mass.data(), p_.softening.data(),
+                   p_.size(), active_all, a_old_.data(), grav_acc_.data(), grav_pot_.data());
+  }
   PhaseTimer t{phase_s_, "external"};
-  // Hydro set the gas accelerations; everything else starts from zero. External fields add.
-  for (uint32_t i : active_all) {
+  // Hydro set the gas accelerations; everything else starts from zero. Self-gravity and
+  // external fields add; the potential is the sum of both.
+  for (std::size_t k = 0; k < active_all.size(); ++k) {
+    const uint32_t i = active_all[k];
     if (i >= ng) {
       p_.ax[i] = p_.ay[i] = p_.az[i] = 0;
+    }
+    if (grav_) {
+      p_.ax[i] += grav_acc_[k].x;
+      p_.ay[i] += grav_acc_[k].y;
+      p_.az[i] += grav_acc_[k].z;
+      p_.potential[i] = grav_pot_[k];
     }
     if (pot_.active()) {
       const Vec3 g = pot_.acceleration(p_.pos(i));
       p_.ax[i] += g.x;
       p_.ay[i] += g.y;
       p_.az[i] += g.z;
-      p_.potential[i] = pot_.phi(p_.pos(i));
+      p_.potential[i] = (grav_ ? grav_pot_[k] : 0.0) + pot_.phi(p_.pos(i));
     }
   }
+}
+
+double Simulation::self_gravity_energy() const {
+  // 1/2 sum m_i Phi_i from a fresh evaluation at the current (synchronised) positions of all
+  // particles: inactive particles' stored potentials are from their last force step.
+  if (!grav_) return 0;
+  std::vector<uint32_t> all(p_.size());
+  std::vector<double> aold(p_.size());
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    all[i] = static_cast<uint32_t>(i);
+    aold[i] = norm(p_.acc(i));
+  }
+  std::vector<Vec3> acc(all.size());
+  std::vector<double> phi(all.size());
+  grav_->compute(p_.x.data(), p_.y.data(), p_.z.data(), p_.mass.data(), p_.softening.data(),
+                 p_.size(), all, aold.data(), acc.data(), phi.data());
+  double e = 0;
+  for (std::size_t i = 0; i < all.size(); ++i) e += 0.5 * p_.mass[i] * phi[i];
+  return e;
 }
 
 double Simulation::particle_timestep(std::size_t i) const {
@@ -312,6 +378,7 @@ double Simulation::particle_timestep(std::size_t i) const {
   if (gas) dt = std::min(dt, hydro::hydro_timestep(p_, i, hp_));
   if (amag > 0 && len > 0) dt = std::min(dt, ip_.acceleration_eta * std::sqrt(len / amag));
   if (pot_.active()) dt = std::min(dt, pot_.timestep(p_.pos(i)));
+  if (grav_) dt = std::min(dt, grav_->timestep(p_.softening[i], amag));
   return dt;
 }
 
@@ -503,6 +570,12 @@ EnergyRow Simulation::energy() const {
     if (i < ng) {
       v = {g.vpx[i], g.vpy[i], g.vpz[i]};
       eth += p_.mass[i] * g.entropy_pred[i] * std::pow(g.rho[i], gm1) / gm1;
+    } else if (p_.ti_begin[i] != ti_current_) {
+      // Mid-step: velocity at the current time from the half-kicked one (gas: vp, set by the
+      // drift). A particle starting a step now has its full velocity (no opening kick yet).
+      const double tm = (static_cast<double>(ti_current_) - 0.5 * static_cast<double>(p_.ti_begin[i] + p_.ti_end[i])) *
+                        timeline_.tick();
+      v += p_.acc(i) * tm;
     }
     const double m = p_.mass[i];
     ek += 0.5 * m * dot(v, v);
@@ -517,7 +590,7 @@ EnergyRow Simulation::energy() const {
   }
   r.kinetic = ek;
   r.thermal = eth;
-  r.potential = ep;
+  r.potential = ep + self_gravity_energy();
   r.momentum = {px, py, pz};
   r.angular_momentum = {lx, ly, lz};
   return r;

@@ -14,6 +14,7 @@
 #include "core/particles.hpp"
 #include "core/units.hpp"
 #include "external/potentials.hpp"
+#include "gravity/gravity.hpp"
 #include "hydro/hydro.hpp"
 #include "integrate/energy_log.hpp"
 #include "integrate/timeline.hpp"
@@ -57,6 +58,8 @@ class Simulation {
  private:
   void setup_params();
   void setup_outputs();
+  void setup_gravity(const Box& box);
+  double self_gravity_energy() const;  // 1/2 sum m Phi from a fresh evaluation at the current positions
   void start_from_ics(InitialConditions ics);
   void start_from_restart(Particles p, const SnapshotMeta& meta);
   void reorder();
@@ -78,6 +81,10 @@ class Simulation {
   hydro::HydroStats hstats_;
   IntegratorParams ip_;
   external::Potential pot_;
+  gravity::GravityParams gp_;
+  std::unique_ptr<gravity::Solver> grav_;  // null when gravity.enabled = false
+  std::vector<Vec3> grav_acc_;             // per active particle of the last force step
+  std::vector<double> grav_pot_, a_old_;   // potential per active particle; |a| before it (per particle)
   Timeline timeline_;
   tree::Octree gas_tree_;
   tree::NeighbourList nl_;             // symmetric lists of the active gas of the last force step

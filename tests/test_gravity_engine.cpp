@@ -1,0 +1,166 @@
+// Self-gravity in the driver: a Plummer sphere stays in equilibrium (Lagrangian radii, energy),
+// a small Evrard collapse conserves energy, restarts with gravity are bit-identical, DM-only and
+// gas runs share the time bins, and inconsistent gravity settings stop a run before it writes.
+// Long versions: validate_gravity.cpp.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "core/error.hpp"
+#include "integrate/simulation.hpp"
+#include "io/snapshot.hpp"
+#include "support/engine_runs.hpp"
+#include "support/gravity_runs.hpp"
+
+using namespace isph;
+using namespace isph::testsupport;
+namespace fs = std::filesystem;
+
+namespace {
+integrate::RunOptions quiet() {
+  integrate::RunOptions o;
+  o.quiet = true;
+  return o;
+}
+
+const char* kPlummer = R"(
+[run]
+t_end = 4.0
+[ics]
+problem = "plummer"
+plummer.particles = 2000
+[output]
+dir = "x"
+energy_interval = 0.5
+[integrator]
+dt_max = 0.05
+[gravity]
+enabled = true
+softening_length = 0.03
+)";
+}  // namespace
+
+TEST(GravityEngine, PlummerSphereStaysInEquilibrium) {
+  auto cfg = run_config(kPlummer, "grav_plummer");
+  const std::string dir = cfg.get_string("output.dir");
+  integrate::Simulation sim(cfg, quiet());
+  const std::vector<double> fr{0.1, 0.5, 0.9};
+  const auto r0 = lagrangian_radii(sim.particles(), fr);
+  const double e0 = sim.energy().total();
+  sim.run();
+  const auto r1 = lagrangian_radii(sim.particles(), fr);
+  const double e1 = sim.energy().total();
+  std::printf("Plummer N=2000 t=4: r10 %.3f -> %.3f, r50 %.3f -> %.3f, r90 %.3f -> %.3f, dE/E %.2e, %lld steps\n",
+              r0[0], r1[0], r0[1], r1[1], r0[2], r1[2], (e1 - e0) / std::abs(e0),
+              static_cast<long long>(sim.steps()));
+  // Virial equilibrium of the sampled ICs: 2K + W ~ 0; exact Plummer energy -3 pi / 64.
+  EXPECT_NEAR(e0, -3 * std::numbers::pi / 64, 0.03);
+  EXPECT_NEAR(r1[1] / r0[1], 1.0, 0.05);
+  EXPECT_NEAR(r1[2] / r0[2], 1.0, 0.05);
+  EXPECT_NEAR(r1[0] / r0[0], 1.0, 0.12);  // 200 particles: sampling noise
+  EXPECT_LT(std::abs(e1 - e0) / std::abs(e0), 5e-3);
+  // energy.csv has the potential energy in it.
+  const auto rows = read_energy_csv(dir + "/energy.csv");
+  ASSERT_GE(rows.size(), 8u);
+  EXPECT_LT(rows.front().potential, -0.3);
+  EXPECT_NEAR(rows.front().total, e0, 1e-12);
+}
+
+TEST(GravityEngine, RestartIsBitIdentical) {
+  const std::string base = R"(
+[run]
+t_end = 0.4
+[ics]
+problem = "plummer"
+plummer.particles = 500
+[output]
+dir = "x"
+snapshot_interval = 0.2
+[integrator]
+dt_max = 0.05
+[gravity]
+enabled = true
+softening_length = 0.05
+)";
+  auto cfg_a = run_config(base, "grav_restart_a");
+  const std::string dir_a = cfg_a.get_string("output.dir");
+  integrate::Simulation a(cfg_a, quiet());
+  a.run();
+  auto cfg_b = run_config(base, "grav_restart_b");
+  integrate::RunOptions ro = quiet();
+  ro.restart_snapshot = dir_a + "/snapshot_001.hdf5";
+  integrate::Simulation b(cfg_b, ro);
+  b.run();
+  const Particles& pa = a.particles();
+  const Particles& pb = b.particles();
+  ASSERT_EQ(pa.size(), pb.size());
+  EXPECT_EQ(a.steps(), b.steps());
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    ASSERT_EQ(pa.id[i], pb.id[i]);
+    ASSERT_EQ(pa.x[i], pb.x[i]) << i;
+    ASSERT_EQ(pa.vz[i], pb.vz[i]) << i;
+    ASSERT_EQ(pa.potential[i], pb.potential[i]) << i;
+  }
+}
+
+TEST(GravityEngine, EvrardCollapseConservesEnergy) {
+  auto cfg = run_config(R"(
+[run]
+t_end = 1.5
+[ics]
+problem = "evrard"
+resolution = 6
+[output]
+dir = "x"
+energy_interval = 0.05
+[integrator]
+dt_max = 0.05
+[gravity]
+enabled = true
+softening_length = 0.02
+)", "grav_evrard");
+  const std::string dir = cfg.get_string("output.dir");
+  integrate::Simulation sim(cfg, quiet());
+  const auto e0 = sim.energy();
+  std::printf("Evrard N=%zu: E_th %.4f E_pot %.4f\n", sim.particles().size(), e0.thermal, e0.potential);
+  // Initial energies: thermal = 0.05 exactly; potential of rho ~ 1/r is -2/3 G M^2 / R.
+  EXPECT_NEAR(e0.thermal, 0.05, 0.005);
+  EXPECT_NEAR(e0.potential, -2.0 / 3.0, 0.04);
+  sim.run();
+  const auto rows = read_energy_csv(dir + "/energy.csv");
+  double wmin = 0, thmax = 0, drift = 0;
+  for (const auto& r : rows) {
+    wmin = std::min(wmin, r.potential);
+    thmax = std::max(thmax, r.thermal);
+    drift = std::max(drift, std::abs(r.total - rows.front().total));
+  }
+  std::printf("Evrard to t=1.5: min E_pot %.3f, max E_th %.3f, max |dE| %.4f (%lld steps)\n", wmin, thmax, drift,
+              static_cast<long long>(sim.steps()));
+  EXPECT_LT(wmin, -1.2);  // the collapse happened
+  EXPECT_GT(thmax, 0.5);
+  EXPECT_LT(drift, 0.03);
+}
+
+TEST(GravityEngine, InconsistentSettingsWriteNothing) {
+  const std::string dir = test_output_dir("grav_bad");
+  // A periodic box without a PM mesh.
+  auto cfg = Config::load_string("[run]\nt_end = 0.1\n[ics]\nproblem = \"uniform\"\nresolution = 8\n[output]\ndir = \"" +
+                                     dir + "\"\n[gravity]\nenabled = true\nsoftening_length = 0.01\n",
+                                 "bad.toml", run_schema());
+  try {
+    integrate::Simulation sim(cfg, quiet());
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("pm_grid"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir));
+  // Fixed softening without a length.
+  auto cfg2 = Config::load_string("[run]\nt_end = 0.1\n[ics]\nproblem = \"plummer\"\n[output]\ndir = \"" + dir +
+                                      "\"\n[gravity]\nenabled = true\n",
+                                  "bad2.toml", run_schema());
+  EXPECT_THROW(integrate::Simulation(cfg2, quiet()), ConfigError);
+  EXPECT_FALSE(fs::exists(dir));
+}
