@@ -64,3 +64,4 @@ set_tests_properties(yt_load_run_sod PROPERTIES FIXTURES_REQUIRED yt_run TIMEOUT
 # Self-gravity (src/gravity): tree vs direct summation, TreePM vs Ewald, Plummer and Evrard runs.
 isph_test(test_gravity LIBS isph_gravity isph_ics)
 isph_test(test_gravity_engine LIBS isph_integrate)
+isph_test(validate_gravity LIBS isph_integrate)

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <numeric>
 #include <vector>
 
@@ -322,3 +323,53 @@ TEST(GravitySolver, RejectsInconsistentBoxes) {
   EXPECT_NO_THROW(Solver(gp, 1.0, per));
 }
 
+
+// The generated Plummer sphere follows M(<r) = r^3 / (1 + r^2)^(3/2) (Kolmogorov-Smirnov
+// distance) and is in virial equilibrium (2K / |W| = 1, W from direct summation); the Evrard
+// sphere follows M(<r) = r^2.
+TEST(GravityICs, PlummerAndEvrardProfiles) {
+  const std::size_t n = 4000;
+  InitialConditions ic = ics::plummer_sphere(n, 5);
+  const Particles& P = ic.particles;
+  const double c = P.box.length.x * 0.5;
+  std::vector<double> r(n);
+  double K = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    r[i] = norm(P.pos(i) - Vec3{c, c, c});
+    K += 0.5 * P.mass[i] * dot(P.vel(i), P.vel(i));
+  }
+  std::sort(r.begin(), r.end());
+  const double mmax = std::pow(1 + 1 / 400.0, -1.5);
+  double ks = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double F = std::pow(r[i], 3) * std::pow(1 + r[i] * r[i], -1.5) / mmax;
+    ks = std::max(ks, std::abs(F - (i + 0.5) / n));
+  }
+  EXPECT_LT(ks, 1.6 / std::sqrt(double(n)));  // ~ 99% KS bound
+  std::vector<double> eps(n, 1e-6);
+  const auto all = every(n, 1);
+  std::vector<Vec3> a(n);
+  std::vector<double> phi(n);
+  direct_summation(P.x.data(), P.y.data(), P.z.data(), P.mass.data(), eps.data(), n, P.box, all, TreeParams{},
+                   a.data(), phi.data());
+  double W = 0;
+  for (std::size_t i = 0; i < n; ++i) W += 0.5 * P.mass[i] * phi[i];
+  std::printf("Plummer ICs: KS %.4f, 2K/|W| = %.4f, E = %.4f (untruncated: %.4f)\n", ks, 2 * K / std::abs(W), K + W,
+              -3 * std::numbers::pi / 64);
+  EXPECT_NEAR(2 * K / std::abs(W), 1.0, 0.05);
+
+  const std::string toml = "[run]\nt_end = 1\n[ics]\nproblem = \"evrard\"\nresolution = 10\n[output]\ndir = \"x\"\n";
+  const Config cfg = Config::load_string(toml, "evrard.toml", run_schema());
+  InitialConditions ev = ics::make_problem(cfg);
+  const std::size_t ne = ev.particles.size();
+  std::vector<double> re(ne);
+  for (std::size_t i = 0; i < ne; ++i) re[i] = norm(ev.particles.pos(i) - Vec3{1, 1, 1});
+  std::sort(re.begin(), re.end());
+  double ks2 = 0;
+  for (std::size_t i = 0; i < ne; ++i) ks2 = std::max(ks2, std::abs(re[i] * re[i] - (i + 0.5) / ne));
+  EXPECT_LT(ks2, 0.04);  // lattice cut to a sphere: discreteness at the surface
+  EXPECT_LT(re.back(), 1.0);
+  double eth = 0;
+  for (std::size_t i = 0; i < ne; ++i) eth += ev.particles.mass[i] * ev.internal_energy[i];
+  EXPECT_NEAR(eth, 0.05, 1e-12);
+}

@@ -346,7 +346,12 @@ TEST(Ics, ExamplesValidate) {
     if (!cfg.has("ics.problem")) continue;
     problems.insert(cfg.get_string("ics.problem"));
     const auto ic = make_problem(cfg);
-    check_common(ic, cfg.get_float("ics.gamma"));
+    if (ic.particles.n_gas() == 0) {  // collisionless problems (plummer): no gas fields
+      ASSERT_GT(ic.particles.size(), 0u);
+      for (double m : ic.particles.mass) ASSERT_GT(m, 0);
+    } else {
+      check_common(ic, cfg.get_float("ics.gamma"));
+    }
     ++n;
   }
   for (const char* p : {"sod", "sedov", "gresho", "kelvin_helmholtz", "square", "noh"})
