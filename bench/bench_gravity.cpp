@@ -4,8 +4,9 @@
 //  - tree on a Plummer sphere (G = M = a = 1, eps = 0.01): relative criterion for several alpha
 //    (a_old from a first geometric pass, as in a run) and geometric for several theta; error
 //    against direct summation on 1000 targets;
-//  - TreePM on uniform random points in a periodic unit cube (pm_grid = N^(1/3) / 2 rounded to
-//    a power of two, asmth = 1.25, rcut = 4.5); error against Ewald summation on 100 targets.
+//  - TreePM on uniform random points in a periodic unit cube (pm_grid = N^(1/3) rounded down to
+//    a power of two, and twice that; asmth = 1.25 and 2, rcut = 4.5); error against Ewald
+//    summation on 100 targets.
 // Usage: bench_gravity [N = 100000] [threads = 2]
 #include <omp.h>
 
@@ -98,8 +99,8 @@ int main(int argc, char** argv) {
   // ---- TreePM, periodic random ----
   ics::Points u = ics::random_points({1, 1, 1}, n, 7);
   std::vector<double> m(n, 1.0 / n), e2(n, 0.2 / std::cbrt(double(n)));
-  int pm = 8;
-  while (pm * 2 <= std::cbrt(double(n)) / 2 + 1e-9) pm *= 2;
+  int pm = 8;  // largest power of two <= N^(1/3)
+  while (pm * 2 <= std::cbrt(double(n)) + 1e-9) pm *= 2;
   std::vector<uint32_t> s2;
   for (std::size_t i = 0; i < n; i += std::max<std::size_t>(1, n / 100)) s2.push_back(static_cast<uint32_t>(i));
   std::vector<Vec3> ref2(s2.size());
@@ -107,9 +108,12 @@ int main(int argc, char** argv) {
   ewald_summation(u.x.data(), u.y.data(), u.z.data(), m.data(), n, 1.0, 1.0, s2, ref2.data(), pref2.data());
   Box box;
   box.periodic = {true, true, true};
-  for (int grid : {pm, 2 * pm}) {
+  for (int grid : {pm, 2 * pm})
+    for (double asmth : {1.25, 2.0}) {
     GravityParams gp;
     gp.pm_grid = grid;
+    gp.asmth = asmth;
+    if (gp.rcut * asmth / grid >= 0.5) continue;
     Solver solver(gp, 1.0, box);
     solver.compute(u.x.data(), u.y.data(), u.z.data(), m.data(), e2.data(), n, all, nullptr, a.data(), phi.data());
     for (std::size_t i = 0; i < n; ++i) aold[i] = norm(a[i]);
@@ -117,8 +121,9 @@ int main(int argc, char** argv) {
     solver.compute(u.x.data(), u.y.data(), u.z.data(), m.data(), e2.data(), n, all, aold.data(), a.data(), phi.data());
     const double dt = seconds(t0);
     const auto [med, p99] = errors(a, s2, ref2);
-    std::printf("TreePM pm_grid %d^3 (alpha 0.005): %.3f us/particle, %.0f tree terms/particle, median err %.2e, 99%% err %.2e\n",
-                grid, 1e6 * dt / n, double(solver.stats().interactions) / n, med, p99);
+    std::printf("TreePM pm_grid %d^3 asmth %.2f (alpha 0.005): %.3f us/particle, %.0f tree terms/particle, "
+                "median err %.2e, 99%% err %.2e\n",
+                grid, asmth, 1e6 * dt / n, double(solver.stats().interactions) / n, med, p99);
   }
   return 0;
 }

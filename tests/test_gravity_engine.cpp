@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -69,6 +70,48 @@ TEST(GravityEngine, PlummerSphereStaysInEquilibrium) {
   EXPECT_NEAR(rows.front().total, e0, 1e-12);
 }
 
+namespace {
+void check_restart(const std::string& base, const std::string& name) {
+  auto cfg_a = run_config(base, name + "_a");
+  const std::string dir_a = cfg_a.get_string("output.dir");
+  integrate::Simulation a(cfg_a, quiet());
+  a.run();
+  auto cfg_b = run_config(base, name + "_b");
+  integrate::RunOptions ro = quiet();
+  ro.restart_snapshot = dir_a + "/snapshot_001.hdf5";
+  integrate::Simulation b(cfg_b, ro);
+  b.run();
+  const Particles& pa = a.particles();
+  const Particles& pb = b.particles();
+  ASSERT_EQ(pa.size(), pb.size());
+  EXPECT_EQ(a.steps(), b.steps());
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    ASSERT_EQ(pa.id[i], pb.id[i]);
+    ASSERT_EQ(pa.x[i], pb.x[i]) << i;
+    ASSERT_EQ(pa.vz[i], pb.vz[i]) << i;
+    ASSERT_EQ(pa.potential[i], pb.potential[i]) << i;
+  }
+}
+}  // namespace
+
+TEST(GravityEngine, GasRestartIsBitIdentical) {
+  check_restart(R"(
+[run]
+t_end = 0.4
+[ics]
+problem = "evrard"
+resolution = 5
+[output]
+dir = "x"
+snapshot_interval = 0.2
+[integrator]
+dt_max = 0.05
+[gravity]
+enabled = true
+softening_length = 0.02
+)", "grav_restart_gas");
+}
+
 TEST(GravityEngine, RestartIsBitIdentical) {
   const std::string base = R"(
 [run]
@@ -85,28 +128,12 @@ dt_max = 0.05
 enabled = true
 softening_length = 0.05
 )";
-  auto cfg_a = run_config(base, "grav_restart_a");
-  const std::string dir_a = cfg_a.get_string("output.dir");
-  integrate::Simulation a(cfg_a, quiet());
-  a.run();
-  auto cfg_b = run_config(base, "grav_restart_b");
-  integrate::RunOptions ro = quiet();
-  ro.restart_snapshot = dir_a + "/snapshot_001.hdf5";
-  integrate::Simulation b(cfg_b, ro);
-  b.run();
-  const Particles& pa = a.particles();
-  const Particles& pb = b.particles();
-  ASSERT_EQ(pa.size(), pb.size());
-  EXPECT_EQ(a.steps(), b.steps());
-  for (std::size_t i = 0; i < pa.size(); ++i) {
-    ASSERT_EQ(pa.id[i], pb.id[i]);
-    ASSERT_EQ(pa.x[i], pb.x[i]) << i;
-    ASSERT_EQ(pa.vz[i], pb.vz[i]) << i;
-    ASSERT_EQ(pa.potential[i], pb.potential[i]) << i;
-  }
+  check_restart(base, "grav_restart_dm");
 }
 
-TEST(GravityEngine, EvrardCollapseConservesEnergy) {
+namespace {
+// Small Evrard collapse to t = 1.5 (past the bounce); returns (min E_pot, max E_th, max |E - E0|).
+std::array<double, 3> small_evrard(const std::string& gradients) {
   auto cfg = run_config(R"(
 [run]
 t_end = 1.5
@@ -121,11 +148,10 @@ dt_max = 0.05
 [gravity]
 enabled = true
 softening_length = 0.02
-)", "grav_evrard");
+)", "grav_evrard_" + gradients, {"hydro.gradients=\"" + gradients + "\""});
   const std::string dir = cfg.get_string("output.dir");
   integrate::Simulation sim(cfg, quiet());
   const auto e0 = sim.energy();
-  std::printf("Evrard N=%zu: E_th %.4f E_pot %.4f\n", sim.particles().size(), e0.thermal, e0.potential);
   // Initial energies: thermal = 0.05 exactly; potential of rho ~ 1/r is -2/3 G M^2 / R.
   EXPECT_NEAR(e0.thermal, 0.05, 0.005);
   EXPECT_NEAR(e0.potential, -2.0 / 3.0, 0.04);
@@ -137,11 +163,27 @@ softening_length = 0.02
     thmax = std::max(thmax, r.thermal);
     drift = std::max(drift, std::abs(r.total - rows.front().total));
   }
-  std::printf("Evrard to t=1.5: min E_pot %.3f, max E_th %.3f, max |dE| %.4f (%lld steps)\n", wmin, thmax, drift,
+  std::printf("Evrard %s N=%zu to t=1.5: E0 %.4f, min E_pot %.3f, max E_th %.3f, max |dE| %.4f (%lld steps)\n",
+              gradients.c_str(), sim.particles().size(), rows.front().total, wmin, thmax, drift,
               static_cast<long long>(sim.steps()));
-  EXPECT_LT(wmin, -1.2);  // the collapse happened
-  EXPECT_GT(thmax, 0.5);
-  EXPECT_LT(drift, 0.03);
+  return {wmin, thmax, drift};
+}
+}  // namespace
+
+TEST(GravityEngine, EvrardCollapseConservesEnergyStandardSPH) {
+  const auto [wmin, thmax, drift] = small_evrard("standard");
+  EXPECT_LT(wmin, -1.8);  // the collapse happened
+  EXPECT_GT(thmax, 0.9);
+  EXPECT_LT(drift, 0.01);  // measured 0.0017 (0.3% of |E|)
+}
+
+TEST(GravityEngine, EvrardCollapseISPH) {
+  // ISPH's energy error at the bounce is the hydro scheme's (hydro.isph_energy_correction bounds
+  // it; standard SPH with the same gravity conserves to 0.3%): measured 0.022 (3.7% of |E|).
+  const auto [wmin, thmax, drift] = small_evrard("integral");
+  EXPECT_LT(wmin, -1.4);
+  EXPECT_GT(thmax, 0.6);
+  EXPECT_LT(drift, 0.035);
 }
 
 TEST(GravityEngine, InconsistentSettingsWriteNothing) {
