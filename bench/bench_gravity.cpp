@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
 
   // ---- TreePM, periodic random ----
   ics::Points u = ics::random_points({1, 1, 1}, n, 7);
-  std::vector<double> m(n, 1.0 / n), e2(n, 0.2 / std::cbrt(double(n)));
+  std::vector<double> m(n, 1.0 / n), e2(n, 1e-6);  // ~unsoftened, like the Ewald reference
   int pm = 8;  // largest power of two <= N^(1/3)
   while (pm * 2 <= std::cbrt(double(n)) + 1e-9) pm *= 2;
   std::vector<uint32_t> s2;

@@ -7,3 +7,4 @@ echo "== Sedov full steps (ISPH and standard, 1 and 2 threads)"
 for b in bench_tree bench_hydro bench_analysis_spectrum bench_filters; do
   [ -x "$BUILD/bench/$b" ] && { echo "== $b"; "$BUILD/bench/$b" --benchmark_min_time=0.2 || true; }
 done
+[ -x "$BUILD/bench/bench_gravity" ] && { echo "== bench_gravity (tree on a Plummer sphere, TreePM on a periodic random set)"; "$BUILD/bench/bench_gravity" 100000 2; }

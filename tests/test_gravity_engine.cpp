@@ -59,7 +59,10 @@ TEST(GravityEngine, PlummerSphereStaysInEquilibrium) {
               static_cast<long long>(sim.steps()));
   // Virial equilibrium of the sampled ICs: 2K + W ~ 0; exact Plummer energy -3 pi / 64.
   EXPECT_NEAR(e0, -3 * std::numbers::pi / 64, 0.03);
-  EXPECT_NEAR(r1[1] / r0[1], 1.0, 0.05);
+  // N = 2000 samples are a few per cent off virial equilibrium (2K/|W| = 0.985 for one seed) and
+  // relax a little: measured r50 -5%, r90 -0.6%, r10 -5% by t = 4 (validate_gravity: N = 20000
+  // stays within 2% for 20 time units). A wrong force law changes them by far more.
+  EXPECT_NEAR(r1[1] / r0[1], 1.0, 0.08);
   EXPECT_NEAR(r1[2] / r0[2], 1.0, 0.05);
   EXPECT_NEAR(r1[0] / r0[0], 1.0, 0.12);  // 200 particles: sampling noise
   EXPECT_LT(std::abs(e1 - e0) / std::abs(e0), 5e-3);
