@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <vector>
 
 #include "gravity/ewald.hpp"
@@ -29,6 +30,8 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 double seconds(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
+// Process CPU time (all threads): robust against other jobs sharing the cores.
+double cpu_now() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 double quantile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, static_cast<std::size_t>(q * v.size()))];
@@ -74,26 +77,30 @@ int main(int argc, char** argv) {
     tg.evaluate(all, nullptr, g, a.data(), phi.data());
     for (std::size_t i = 0; i < n; ++i) aold[i] = norm(a[i]);
   }
-  std::printf("%-10s %-8s %-12s %-14s %-12s %-12s\n", "opening", "param", "us/particle", "terms/particle",
-              "median err", "99% err");
+  std::printf("%-10s %-8s %-12s %-16s %-14s %-12s %-12s\n", "opening", "param", "us/particle", "cpu us/particle",
+              "terms/particle", "median err", "99% err");
   for (double alpha : {0.02, 0.01, 0.005, 0.0025, 0.001}) {
     TreeParams p;
     p.alpha = alpha;
     t0 = Clock::now();
+    double c0 = cpu_now();
     const uint64_t ni = tg.evaluate(all, aold.data(), p, a.data(), phi.data());
-    const double dt = seconds(t0);
+    const double dt = seconds(t0), dc = cpu_now() - c0;
     const auto [med, p99] = errors(a, sample, ref);
-    std::printf("%-10s %-8.4f %-12.3f %-14.0f %-12.2e %-12.2e\n", "relative", alpha, 1e6 * dt / n, double(ni) / n, med, p99);
+    std::printf("%-10s %-8.4f %-12.3f %-16.3f %-14.0f %-12.2e %-12.2e\n", "relative", alpha, 1e6 * dt / n, 1e6 * dc / n,
+                double(ni) / n, med, p99);
   }
   for (double theta : {1.0, 0.7, 0.5, 0.35}) {
     TreeParams p;
     p.opening = Opening::Geometric;
     p.theta = theta;
     t0 = Clock::now();
+    double c0 = cpu_now();
     const uint64_t ni = tg.evaluate(all, nullptr, p, a.data(), phi.data());
-    const double dt = seconds(t0);
+    const double dt = seconds(t0), dc = cpu_now() - c0;
     const auto [med, p99] = errors(a, sample, ref);
-    std::printf("%-10s %-8.2f %-12.3f %-14.0f %-12.2e %-12.2e\n", "geometric", theta, 1e6 * dt / n, double(ni) / n, med, p99);
+    std::printf("%-10s %-8.2f %-12.3f %-16.3f %-14.0f %-12.2e %-12.2e\n", "geometric", theta, 1e6 * dt / n, 1e6 * dc / n,
+                double(ni) / n, med, p99);
   }
 
   // ---- TreePM, periodic random ----
@@ -118,12 +125,13 @@ int main(int argc, char** argv) {
     solver.compute(u.x.data(), u.y.data(), u.z.data(), m.data(), e2.data(), n, all, nullptr, a.data(), phi.data());
     for (std::size_t i = 0; i < n; ++i) aold[i] = norm(a[i]);
     t0 = Clock::now();
+    const double c0 = cpu_now();
     solver.compute(u.x.data(), u.y.data(), u.z.data(), m.data(), e2.data(), n, all, aold.data(), a.data(), phi.data());
-    const double dt = seconds(t0);
+    const double dt = seconds(t0), dc = cpu_now() - c0;
     const auto [med, p99] = errors(a, s2, ref2);
-    std::printf("TreePM pm_grid %d^3 asmth %.2f (alpha 0.005): %.3f us/particle, %.0f tree terms/particle, "
+    std::printf("TreePM pm_grid %d^3 asmth %.2f (alpha 0.005): %.3f us/particle (cpu %.3f), %.0f tree terms/particle, "
                 "median err %.2e, 99%% err %.2e\n",
-                grid, asmth, 1e6 * dt / n, double(solver.stats().interactions) / n, med, p99);
+                grid, asmth, 1e6 * dt / n, 1e6 * dc / n, double(solver.stats().interactions) / n, med, p99);
   }
   return 0;
 }

@@ -373,3 +373,19 @@ TEST(GravityICs, PlummerAndEvrardProfiles) {
   for (std::size_t i = 0; i < ne; ++i) eth += ev.particles.mass[i] * ev.internal_energy[i];
   EXPECT_NEAR(eth, 0.05, 1e-12);
 }
+
+// The TreePM short-range tree alone (tabulated truncation, quadrupoles of the truncated kernel)
+// against the exact truncated direct sum with the minimum image.
+TEST(TreeGravity, ShortRangeTreeMatchesTruncatedDirectSum) {
+  const Set s = uniform_set(8000, 1.0, true, 1e-4, 13);
+  const auto targets = every(s.size(), 8);
+  TreeParams par;
+  par.r_split = 1.25 / 32;
+  par.r_cut = 4.5 * par.r_split;
+  const Errors e = tree_errors(s, targets, par);
+  std::printf("short-range tree (r_s = L/25.6): force median %.2e p99 %.2e, potential median %.2e\n", e.median,
+              e.p99, e.pot_median);
+  EXPECT_LT(e.median, 2e-3);
+  EXPECT_LT(e.p99, 2e-2);
+  EXPECT_LT(e.pot_median, 1e-3);
+}

@@ -7,6 +7,7 @@
 //   a   =  G [M g1 d + (tr S g2 d + 2 g2 S d + g3 (d.S.d) d) / 2].
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 namespace isph::gravity::detail {
 
@@ -24,8 +25,7 @@ inline Radial newtonian(double r) {
 // With E = erfc(r / 2 r_s), e = exp(-r^2 / 4 r_s^2), c = 1 / (r_s sqrt(pi)), b = 1 / (2 r_s^2):
 //   g1 = -E/r^3 - c e/r^2,  g2 = 3E/r^5 + 3 c e/r^4 + c b e/r^2,
 //   g3 = -15E/r^7 - 15 c e/r^6 - 5 c b e/r^4 - c b^2 e/r^2.
-inline Radial truncated(double r, double rs) {
-  const double E = std::erfc(0.5 * r / rs), e = std::exp(-0.25 * r * r / (rs * rs));
+inline Radial truncated_from(double r, double rs, double E, double e) {
   const double c = 1.0 / (rs * std::sqrt(std::numbers::pi)), b = 0.5 / (rs * rs);
   const double ir = 1.0 / r, ir2 = ir * ir;
   const double ce = c * e;
@@ -33,6 +33,44 @@ inline Radial truncated(double r, double rs) {
           3 * E * ir2 * ir2 * ir + 3 * ce * ir2 * ir2 + ce * b * ir2,
           -15 * E * ir2 * ir2 * ir2 * ir - 15 * ce * ir2 * ir2 * ir2 - 5 * ce * b * ir2 * ir2 - ce * b * b * ir2};
 }
+
+inline Radial truncated(double r, double rs) {
+  return truncated_from(r, rs, std::erfc(0.5 * r / rs), std::exp(-0.25 * r * r / (rs * rs)));
+}
+
+// E(x) = erfc(x / 2) and e(x) = exp(-x^2 / 4), x = r / r_s, tabulated for the tree walk (erfc
+// and exp cost ~4x a Newtonian term). Linear interpolation on 8192 intervals over [0, x_max]:
+// absolute error < 1e-8; beyond x_max the functions are evaluated exactly.
+struct TruncationTable {
+  static constexpr int kN = 8192;
+  double x_max = 0, inv_dx = 0;
+  std::vector<double> E, e;
+  void build(double xm) {
+    if (xm == x_max) return;
+    x_max = xm;
+    inv_dx = kN / xm;
+    E.resize(kN + 2);
+    e.resize(kN + 2);
+    for (int k = 0; k <= kN + 1; ++k) {
+      const double x = k / inv_dx;
+      E[k] = std::erfc(0.5 * x);
+      e[k] = std::exp(-0.25 * x * x);
+    }
+  }
+  // E and e at x = r / r_s.
+  void lookup(double x, double& Ev, double& ev) const {
+    if (x >= x_max) {
+      Ev = std::erfc(0.5 * x);
+      ev = std::exp(-0.25 * x * x);
+      return;
+    }
+    const double t = x * inv_dx;
+    const int k = static_cast<int>(t);
+    const double f = t - k;
+    Ev = E[k] + f * (E[k + 1] - E[k]);
+    ev = e[k] + f * (e[k + 1] - e[k]);
+  }
+};
 
 // Short-range truncation factors for a particle pair: force and potential multipliers.
 inline void truncation_factors(double r, double rs, double& force, double& pot) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "core/error.hpp"
 #include "gravity/kernels.hpp"
@@ -40,13 +41,23 @@ struct Wrap {
   }
 };
 
-// Pair term (softened, optionally truncated): adds to a, ph. d = x_source - x_target.
+// Pair term (softened, optionally truncated): adds to a, ph. d = x_source - x_target. With a
+// table the truncation is interpolated (tree walk), without it evaluated exactly (reference).
 inline void pair_term(const Vec3& d, double r2, double m, double h, double rs, double G, Vec3& a,
-                      double& ph) {
+                      double& ph, const detail::TruncationTable* table = nullptr) {
   const double r = std::sqrt(r2);
   const SplineFactors sf = spline_softened(r, h);
   double ff = 1, fp = 1;
-  if (rs > 0) detail::truncation_factors(r, rs, ff, fp);
+  if (rs > 0) {
+    if (table) {
+      double E, e;
+      table->lookup(r / rs, E, e);
+      fp = E;
+      ff = E + r / (rs * std::sqrt(std::numbers::pi)) * e;
+    } else {
+      detail::truncation_factors(r, rs, ff, fp);
+    }
+  }
   const double s = G * m * sf.f * ff;
   a.x += s * d.x;
   a.y += s * d.y;
@@ -152,6 +163,9 @@ uint64_t TreeGravity::evaluate(std::span<const uint32_t> targets, const double* 
   for (int k = 0; k < 3; ++k)
     if (box.periodic[k]) len_open = std::min(len_open, 0.25 * box.length[k]);
   const double theta2 = par.theta * par.theta;
+  if (short_range) table_.build(2.0 * par.r_cut / rs + 1.0);
+  const detail::TruncationTable& tab = table_;
+  const double inv_rs = short_range ? 1.0 / rs : 0.0;
   const int64_t nt = static_cast<int64_t>(targets.size());
   uint64_t interactions = 0;
   if (nodes.empty()) {
@@ -198,7 +212,14 @@ uint64_t TreeGravity::evaluate(std::span<const uint32_t> targets, const double* 
       if (!open) {
         // Multipole term, d = x_target - com.
         const double r = std::sqrt(r2);
-        const detail::Radial g = short_range ? detail::truncated(r, rs) : detail::newtonian(r);
+        detail::Radial g;
+        if (short_range) {
+          double E, e;
+          tab.lookup(r * inv_rs, E, e);
+          g = detail::truncated_from(r, rs, E, e);
+        } else {
+          g = detail::newtonian(r);
+        }
         double ax = m.mass * g.g1 * d.x, ay = m.mass * g.g1 * d.y, az = m.mass * g.g1 * d.z;
         double phi = m.mass * g.g;
         if (par.quadrupole) {
@@ -232,7 +253,7 @@ uint64_t TreeGravity::evaluate(std::span<const uint32_t> targets, const double* 
         const double q2 = ds.x * ds.x + ds.y * ds.y + ds.z * ds.z;
         if (q2 > rcut2) continue;
         const double h = kSplineSupport * std::max(eps_i, slot_eps_[s]);
-        pair_term(ds, q2, slot_mass_[s], h, rs, G, a, ph);
+        pair_term(ds, q2, slot_mass_[s], h, rs, G, a, ph, short_range ? &tab : nullptr);
         ++inter;
       }
     }

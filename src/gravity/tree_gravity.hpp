@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "core/vec3.hpp"
+#include "gravity/kernels.hpp"
 #include "tree/octree.hpp"
 
 namespace isph::gravity {
@@ -74,6 +75,7 @@ class TreeGravity {
   const double* eps_ = nullptr;
   std::vector<NodeMoments> mom_;
   std::vector<double> slot_mass_, slot_eps_;  // masses and softenings in tree-slot order
+  mutable detail::TruncationTable table_;      // TreePM truncation (built before the parallel walk)
 };
 
 // Reference: direct O(N T) summation with the same softened kernel (open boundaries, or the
