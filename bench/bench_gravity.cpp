@@ -7,7 +7,9 @@
 //  - TreePM on uniform random points in a periodic unit cube (pm_grid = N^(1/3) rounded down to
 //    a power of two, and twice that; asmth = 1.25 and 2, rcut = 4.5); error against Ewald
 //    summation on 100 targets.
-// Usage: bench_gravity [N = 100000] [threads = 2]
+// Usage: bench_gravity [N = 100000] [threads = 2] [cost]
+//   "cost": only alpha = 0.005, theta = 0.7 and TreePM (pm_grid as above, asmth 1.25), no error
+//   references (for N = 10^6, where Ewald on 100 targets would take minutes).
 #include <omp.h>
 
 #include <algorithm>
@@ -16,6 +18,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <string>
 #include <vector>
 
 #include "gravity/ewald.hpp"
@@ -47,6 +50,7 @@ std::pair<double, double> errors(const std::vector<Vec3>& a, const std::vector<u
 int main(int argc, char** argv) {
   const std::size_t n = argc > 1 ? std::strtoul(argv[1], nullptr, 10) : 100000;
   const int threads = argc > 2 ? std::atoi(argv[2]) : 2;
+  const bool cost_only = argc > 3 && std::string(argv[3]) == "cost";
   omp_set_num_threads(threads);
   std::printf("# bench_gravity N = %zu, threads = %d\n", n, threads);
 
@@ -56,7 +60,8 @@ int main(int argc, char** argv) {
   std::vector<double> eps(n, 0.01);
   std::vector<uint32_t> all(n), sample;
   for (std::size_t i = 0; i < n; ++i) all[i] = static_cast<uint32_t>(i);
-  for (std::size_t i = 0; i < n; i += std::max<std::size_t>(1, n / 1000)) sample.push_back(static_cast<uint32_t>(i));
+  for (std::size_t i = 0; i < n; i += std::max<std::size_t>(1, n / (cost_only ? 20 : 1000)))
+    sample.push_back(static_cast<uint32_t>(i));
   TreeParams base;
   std::vector<Vec3> ref(sample.size());
   std::vector<double> pref(sample.size());
@@ -80,6 +85,7 @@ int main(int argc, char** argv) {
   std::printf("%-10s %-8s %-12s %-16s %-14s %-12s %-12s\n", "opening", "param", "us/particle", "cpu us/particle",
               "terms/particle", "median err", "99% err");
   for (double alpha : {0.02, 0.01, 0.005, 0.0025, 0.001}) {
+    if (cost_only && alpha != 0.005) continue;
     TreeParams p;
     p.alpha = alpha;
     t0 = Clock::now();
@@ -91,6 +97,7 @@ int main(int argc, char** argv) {
                 double(ni) / n, med, p99);
   }
   for (double theta : {1.0, 0.7, 0.5, 0.35}) {
+    if (cost_only && theta != 0.7) continue;
     TreeParams p;
     p.opening = Opening::Geometric;
     p.theta = theta;
@@ -109,7 +116,8 @@ int main(int argc, char** argv) {
   int pm = 8;  // largest power of two <= N^(1/3)
   while (pm * 2 <= std::cbrt(double(n)) + 1e-9) pm *= 2;
   std::vector<uint32_t> s2;
-  for (std::size_t i = 0; i < n; i += std::max<std::size_t>(1, n / 100)) s2.push_back(static_cast<uint32_t>(i));
+  for (std::size_t i = 0; i < n; i += std::max<std::size_t>(1, n / (cost_only ? 2 : 100)))
+    s2.push_back(static_cast<uint32_t>(i));
   std::vector<Vec3> ref2(s2.size());
   std::vector<double> pref2(s2.size());
   ewald_summation(u.x.data(), u.y.data(), u.z.data(), m.data(), n, 1.0, 1.0, s2, ref2.data(), pref2.data());
@@ -121,6 +129,7 @@ int main(int argc, char** argv) {
     gp.pm_grid = grid;
     gp.asmth = asmth;
     if (gp.rcut * asmth / grid >= 0.5) continue;
+    if (cost_only && (grid != pm || asmth != 1.25)) continue;
     Solver solver(gp, 1.0, box);
     solver.compute(u.x.data(), u.y.data(), u.z.data(), m.data(), e2.data(), n, all, nullptr, a.data(), phi.data());
     for (std::size_t i = 0; i < n; ++i) aold[i] = norm(a[i]);
