@@ -12,6 +12,7 @@
 
 #include "core/error.hpp"
 #include "integrate/simulation.hpp"
+#include "ics/problems.hpp"
 #include "io/snapshot.hpp"
 #include "support/engine_runs.hpp"
 #include "support/gravity_runs.hpp"
@@ -208,4 +209,74 @@ TEST(GravityEngine, InconsistentSettingsWriteNothing) {
                                   "bad2.toml", run_schema());
   EXPECT_THROW(integrate::Simulation(cfg2, quiet()), ConfigError);
   EXPECT_FALSE(fs::exists(dir));
+}
+
+// Gas and dark matter together: an Evrard gas sphere with a Plummer DM clump at its centre
+// (20% of the mass). Both types feel gravity in the same time bins; energy and momentum hold.
+TEST(GravityEngine, GasAndDarkMatterTogether) {
+  const std::string toml = R"(
+[run]
+t_end = 0.5
+[ics]
+problem = "evrard"
+resolution = 5
+[output]
+dir = "x"
+energy_interval = 0.05
+[integrator]
+dt_max = 0.05
+[gravity]
+enabled = true
+softening_length = 0.02
+[hydro]
+gradients = "standard"
+)";
+  auto cfg = run_config(toml, "grav_gas_dm");
+  InitialConditions gas = ics::make_problem(cfg);
+  InitialConditions dm = ics::plummer_sphere(300, 3);
+  const std::size_t ng = gas.particles.size(), nd = dm.particles.size();
+  InitialConditions ic;
+  ic.internal_energy = gas.internal_energy;
+  ic.has_smoothing_length = true;
+  Particles& P = ic.particles;
+  std::array<std::size_t, kNumTypes> counts{};
+  counts[0] = ng;
+  counts[1] = nd;
+  P.resize(counts);
+  P.box = gas.particles.box;
+  const double c = dm.particles.box.length.x * 0.5, scale = 0.2;
+  for (std::size_t i = 0; i < ng + nd; ++i) {
+    const bool g = i < ng;
+    const Particles& S = g ? gas.particles : dm.particles;
+    const std::size_t j = g ? i : i - ng;
+    P.x[i] = g ? S.x[j] : 1 + scale * (S.x[j] - c);
+    P.y[i] = g ? S.y[j] : 1 + scale * (S.y[j] - c);
+    P.z[i] = g ? S.z[j] : 1 + scale * (S.z[j] - c);
+    P.mass[i] = g ? 0.8 * S.mass[j] : 0.2 * S.mass[j];
+    P.id[i] = i + 1;
+    if (g) {
+      P.gas.h[i] = S.gas.h[j];
+      ic.internal_energy[i] = gas.internal_energy[j];
+    }
+  }
+  const std::string dir = cfg.get_string("output.dir");
+  integrate::Simulation sim(cfg, quiet(), std::move(ic));
+  sim.run();
+  const auto rows = read_energy_csv(dir + "/energy.csv");
+  ASSERT_GE(rows.size(), 5u);
+  double drift = 0;
+  for (const auto& r : rows) drift = std::max(drift, std::abs(r.total - rows.front().total));
+  const Particles& Q = sim.particles();
+  Vec3 mom{};
+  double vdm = 0, msum = 0;
+  for (std::size_t i = 0; i < Q.size(); ++i) {
+    mom += Q.vel(i) * Q.mass[i];
+    msum += Q.mass[i] * norm(Q.vel(i));
+    if (i >= Q.n_gas()) vdm = std::max(vdm, norm(Q.vel(i)));
+  }
+  std::printf("gas + DM (%zu + %zu): max |dE| %.2e of E0 %.4f, |P| / sum m|v| %.2e\n", ng, nd, drift,
+              rows.front().total, norm(mom) / msum);
+  EXPECT_LT(drift / std::abs(rows.front().total), 0.01);
+  EXPECT_LT(norm(mom) / msum, 1e-2);
+  EXPECT_GT(vdm, 0.1);  // the DM clump is bound and moving
 }
