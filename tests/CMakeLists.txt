@@ -77,3 +77,9 @@ isph_test(test_halos LIBS isph_halos)
 add_test(NAME test_cli_halos
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_halos.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_cli_halos PROPERTIES TIMEOUT 600)
+# Self-gravity (src/gravity): tree vs direct summation, TreePM vs Ewald, Plummer and Evrard runs.
+isph_test(test_gravity LIBS isph_gravity isph_ics)
+isph_test(test_gravity_engine LIBS isph_integrate)
+isph_test(validate_gravity LIBS isph_integrate)
+# Comoving integration of collisionless particles: a Zel'dovich plane wave in a periodic box.
+isph_test(test_comoving LIBS isph_integrate)

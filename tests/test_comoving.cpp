@@ -7,11 +7,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <numbers>
 
 #include "core/error.hpp"
 #include "cosmology/background.hpp"
 #include "integrate/simulation.hpp"
+#include "io/hdf5.hpp"
+#include "io/snapshot.hpp"
 #include "support/engine_runs.hpp"
 
 using namespace isph;
@@ -64,11 +67,12 @@ InitialConditions plane_wave() {
   return ic;
 }
 
-Config comoving_config(const std::string& name, const std::vector<std::string>& overrides = {}) {
+Config comoving_config(const std::string& name, std::vector<std::string> overrides = {}) {
+  if (const char* e = std::getenv("ISPH_TEST_SET")) overrides.push_back(e);  // convergence studies
   return testsupport::run_config(
       "[run]\nt_end = 0.5\nunits = \"gadget\"\nhubble = 0.7\n[output]\ndir = \"x\"\n"
-      "[integrator]\ndt_max = 0.02\n[cosmology]\ncomoving = true\n"
-      "[gravity]\nenabled = true\npm_grid = 64\nsoftening = \"fixed\"\nsoftening_length = 100.0\n",
+      "[integrator]\ndt_max = 0.04\n[cosmology]\ncomoving = true\n"
+      "[gravity]\nenabled = true\npm_grid = 128\nsoftening = \"fixed\"\nsoftening_length = 100.0\n",
       name, overrides);
 }
 
@@ -111,9 +115,9 @@ TEST(Comoving, PlaneWaveFollowsZeldovich) {
               "velocity %.4f, transverse drift %.2e spacings, %lld steps\n",
               a, bg.growth(a) / bg.growth(kAcross), pos_err, vel_err, transverse,
               static_cast<long long>(sim.steps()));
-  EXPECT_LT(pos_err, 0.02);
-  EXPECT_LT(vel_err, 0.03);
-  EXPECT_LT(transverse, 1e-3);
+  EXPECT_LT(pos_err, 0.01);
+  EXPECT_LT(vel_err, 0.015);
+  EXPECT_LT(transverse, 0.02);  // tree force errors (~0.1%) only
 }
 
 TEST(Comoving, BadSetupsAreClearErrors) {
@@ -152,4 +156,40 @@ TEST(Comoving, BadSetupsAreClearErrors) {
   EXPECT_THROW(integrate::Simulation(comoving_config("comoving_bad4", {"cosmology.omega_lambda=0.6"}), quiet(),
                                      plane_wave()),
                ConfigError);
+}
+
+// A comoving run restarted from its middle snapshot ends bit-identical to the continuous run
+// (the canonical velocities are stored exactly beside GADGET's u = w / a^1.5), and the snapshot's
+// Velocities follow GADGET's convention.
+TEST(Comoving, RestartIsBitIdentical) {
+  const std::vector<std::string> o = {"run.t_end=0.04", "output.snapshot_interval=0.34657359027997264"};
+  auto cfg_a = comoving_config("comoving_restart_a", o);
+  const std::string dir_a = cfg_a.get_string("output.dir");
+  integrate::Simulation a(cfg_a, quiet(), plane_wave());
+  a.run();
+  auto cfg_b = comoving_config("comoving_restart_b", o);
+  integrate::RunOptions ro = quiet();
+  ro.restart_snapshot = dir_a + "/snapshot_001.hdf5";
+  integrate::Simulation b(cfg_b, ro);
+  b.run();
+  ASSERT_NEAR(b.time(), 0.04, 1e-12);
+  const Particles& pa = a.particles();
+  const Particles& pb = b.particles();
+  ASSERT_EQ(pa.size(), pb.size());
+  EXPECT_EQ(a.steps(), b.steps());
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    ASSERT_EQ(pa.id[i], pb.id[i]);
+    ASSERT_EQ(pa.x[i], pb.x[i]) << i;
+    ASSERT_EQ(pa.vx[i], pb.vx[i]) << i;
+  }
+  SnapshotMeta meta;
+  const Particles mid = read_snapshot(dir_a + "/snapshot_001.hdf5", &meta);
+  EXPECT_TRUE(meta.comoving);
+  EXPECT_NEAR(meta.time, std::sqrt(0.02 * 0.04), 1e-12);  // the middle in ln a
+  EXPECT_NEAR(meta.redshift, 1 / meta.time - 1, 1e-12);
+  // GADGET's Velocities dataset is w / a^1.5.
+  h5::File f = h5::File::open_read(dir_a + "/snapshot_001.hdf5");
+  const auto u = f.root().open_group("PartType1").read_dataset<double>("Velocities", mid.size(), 3);
+  const double s = std::pow(meta.time, -1.5);
+  for (std::size_t i = 0; i < mid.size(); i += 97) EXPECT_NEAR(u[3 * i], mid.vx[i] * s, 1e-12 * std::abs(mid.vx[i] * s) + 1e-300);
 }

@@ -1,0 +1,282 @@
+// Self-gravity in the driver: a Plummer sphere stays in equilibrium (Lagrangian radii, energy),
+// a small Evrard collapse conserves energy, restarts with gravity are bit-identical, DM-only and
+// gas runs share the time bins, and inconsistent gravity settings stop a run before it writes.
+// Long versions: validate_gravity.cpp.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "core/error.hpp"
+#include "integrate/simulation.hpp"
+#include "ics/problems.hpp"
+#include "io/snapshot.hpp"
+#include "support/engine_runs.hpp"
+#include "support/gravity_runs.hpp"
+
+using namespace isph;
+using namespace isph::testsupport;
+namespace fs = std::filesystem;
+
+namespace {
+integrate::RunOptions quiet() {
+  integrate::RunOptions o;
+  o.quiet = true;
+  return o;
+}
+
+const char* kPlummer = R"(
+[run]
+t_end = 4.0
+[ics]
+problem = "plummer"
+plummer.particles = 2000
+[output]
+dir = "x"
+energy_interval = 0.5
+[integrator]
+dt_max = 0.05
+[gravity]
+enabled = true
+softening_length = 0.03
+)";
+}  // namespace
+
+TEST(GravityEngine, PlummerSphereStaysInEquilibrium) {
+  auto cfg = run_config(kPlummer, "grav_plummer");
+  const std::string dir = cfg.get_string("output.dir");
+  integrate::Simulation sim(cfg, quiet());
+  const std::vector<double> fr{0.1, 0.5, 0.9};
+  const auto r0 = lagrangian_radii(sim.particles(), fr);
+  const double e0 = sim.energy().total();
+  sim.run();
+  const auto r1 = lagrangian_radii(sim.particles(), fr);
+  const double e1 = sim.energy().total();
+  std::printf("Plummer N=2000 t=4: r10 %.3f -> %.3f, r50 %.3f -> %.3f, r90 %.3f -> %.3f, dE/E %.2e, %lld steps\n",
+              r0[0], r1[0], r0[1], r1[1], r0[2], r1[2], (e1 - e0) / std::abs(e0),
+              static_cast<long long>(sim.steps()));
+  // Virial equilibrium of the sampled ICs: 2K + W ~ 0; exact Plummer energy -3 pi / 64.
+  EXPECT_NEAR(e0, -3 * std::numbers::pi / 64, 0.03);
+  // N = 2000 samples are a few per cent off virial equilibrium (2K/|W| = 0.985 for one seed) and
+  // relax a little: measured r50 -5%, r90 -0.6%, r10 -5% by t = 4 (validate_gravity: N = 20000
+  // stays within 2% for 20 time units). A wrong force law changes them by far more.
+  EXPECT_NEAR(r1[1] / r0[1], 1.0, 0.08);
+  EXPECT_NEAR(r1[2] / r0[2], 1.0, 0.05);
+  EXPECT_NEAR(r1[0] / r0[0], 1.0, 0.12);  // 200 particles: sampling noise
+  EXPECT_LT(std::abs(e1 - e0) / std::abs(e0), 5e-3);
+  // energy.csv has the potential energy in it.
+  const auto rows = read_energy_csv(dir + "/energy.csv");
+  ASSERT_GE(rows.size(), 8u);
+  EXPECT_LT(rows.front().potential, -0.3);
+  EXPECT_NEAR(rows.front().total, e0, 1e-12);
+}
+
+namespace {
+void check_restart(const std::string& base, const std::string& name) {
+  auto cfg_a = run_config(base, name + "_a");
+  const std::string dir_a = cfg_a.get_string("output.dir");
+  integrate::Simulation a(cfg_a, quiet());
+  a.run();
+  auto cfg_b = run_config(base, name + "_b");
+  integrate::RunOptions ro = quiet();
+  ro.restart_snapshot = dir_a + "/snapshot_001.hdf5";
+  integrate::Simulation b(cfg_b, ro);
+  b.run();
+  const Particles& pa = a.particles();
+  const Particles& pb = b.particles();
+  ASSERT_EQ(pa.size(), pb.size());
+  EXPECT_EQ(a.steps(), b.steps());
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    ASSERT_EQ(pa.id[i], pb.id[i]);
+    ASSERT_EQ(pa.x[i], pb.x[i]) << i;
+    ASSERT_EQ(pa.vz[i], pb.vz[i]) << i;
+    ASSERT_EQ(pa.potential[i], pb.potential[i]) << i;
+  }
+}
+}  // namespace
+
+TEST(GravityEngine, GasRestartIsBitIdentical) {
+  check_restart(R"(
+[run]
+t_end = 0.4
+[ics]
+problem = "evrard"
+resolution = 5
+[output]
+dir = "x"
+snapshot_interval = 0.2
+[integrator]
+dt_max = 0.05
+[gravity]
+enabled = true
+softening_length = 0.02
+)", "grav_restart_gas");
+}
+
+TEST(GravityEngine, RestartIsBitIdentical) {
+  const std::string base = R"(
+[run]
+t_end = 0.4
+[ics]
+problem = "plummer"
+plummer.particles = 500
+[output]
+dir = "x"
+snapshot_interval = 0.2
+[integrator]
+dt_max = 0.05
+[gravity]
+enabled = true
+softening_length = 0.05
+)";
+  check_restart(base, "grav_restart_dm");
+}
+
+namespace {
+// Small Evrard collapse to t = 1.5 (past the bounce); returns (min E_pot, max E_th, max |E - E0|).
+std::array<double, 3> small_evrard(const std::string& gradients) {
+  auto cfg = run_config(R"(
+[run]
+t_end = 1.5
+[ics]
+problem = "evrard"
+resolution = 6
+[output]
+dir = "x"
+energy_interval = 0.05
+[integrator]
+dt_max = 0.05
+[gravity]
+enabled = true
+softening_length = 0.02
+)", "grav_evrard_" + gradients, {"hydro.gradients=\"" + gradients + "\""});
+  const std::string dir = cfg.get_string("output.dir");
+  integrate::Simulation sim(cfg, quiet());
+  const auto e0 = sim.energy();
+  // Initial energies: thermal = 0.05 exactly; potential of rho ~ 1/r is -2/3 G M^2 / R.
+  EXPECT_NEAR(e0.thermal, 0.05, 0.005);
+  EXPECT_NEAR(e0.potential, -2.0 / 3.0, 0.04);
+  sim.run();
+  const auto rows = read_energy_csv(dir + "/energy.csv");
+  double wmin = 0, thmax = 0, drift = 0;
+  for (const auto& r : rows) {
+    wmin = std::min(wmin, r.potential);
+    thmax = std::max(thmax, r.thermal);
+    drift = std::max(drift, std::abs(r.total - rows.front().total));
+  }
+  std::printf("Evrard %s N=%zu to t=1.5: E0 %.4f, min E_pot %.3f, max E_th %.3f, max |dE| %.4f (%lld steps)\n",
+              gradients.c_str(), sim.particles().size(), rows.front().total, wmin, thmax, drift,
+              static_cast<long long>(sim.steps()));
+  return {wmin, thmax, drift};
+}
+}  // namespace
+
+TEST(GravityEngine, EvrardCollapseConservesEnergyStandardSPH) {
+  const auto [wmin, thmax, drift] = small_evrard("standard");
+  EXPECT_LT(wmin, -1.8);  // the collapse happened
+  EXPECT_GT(thmax, 0.9);
+  EXPECT_LT(drift, 0.01);  // measured 0.0017 (0.3% of |E|)
+}
+
+TEST(GravityEngine, EvrardCollapseISPH) {
+  // ISPH's energy error at the bounce is the hydro scheme's (hydro.isph_energy_correction bounds
+  // it; standard SPH with the same gravity conserves to 0.3%): measured 0.022 (3.7% of |E|).
+  const auto [wmin, thmax, drift] = small_evrard("integral");
+  EXPECT_LT(wmin, -1.4);
+  EXPECT_GT(thmax, 0.6);
+  EXPECT_LT(drift, 0.035);
+}
+
+TEST(GravityEngine, InconsistentSettingsWriteNothing) {
+  const std::string dir = test_output_dir("grav_bad");
+  // A periodic box without a PM mesh.
+  auto cfg = Config::load_string("[run]\nt_end = 0.1\n[ics]\nproblem = \"uniform\"\nresolution = 8\n[output]\ndir = \"" +
+                                     dir + "\"\n[gravity]\nenabled = true\nsoftening_length = 0.01\n",
+                                 "bad.toml", run_schema());
+  try {
+    integrate::Simulation sim(cfg, quiet());
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("pm_grid"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir));
+  // Fixed softening without a length.
+  auto cfg2 = Config::load_string("[run]\nt_end = 0.1\n[ics]\nproblem = \"plummer\"\n[output]\ndir = \"" + dir +
+                                      "\"\n[gravity]\nenabled = true\n",
+                                  "bad2.toml", run_schema());
+  EXPECT_THROW(integrate::Simulation(cfg2, quiet()), ConfigError);
+  EXPECT_FALSE(fs::exists(dir));
+}
+
+// Gas and dark matter together: an Evrard gas sphere with a Plummer DM clump at its centre
+// (20% of the mass). Both types feel gravity in the same time bins; energy and momentum hold.
+TEST(GravityEngine, GasAndDarkMatterTogether) {
+  const std::string toml = R"(
+[run]
+t_end = 0.5
+[ics]
+problem = "evrard"
+resolution = 5
+[output]
+dir = "x"
+energy_interval = 0.05
+[integrator]
+dt_max = 0.05
+[gravity]
+enabled = true
+softening_length = 0.02
+[hydro]
+gradients = "standard"
+)";
+  auto cfg = run_config(toml, "grav_gas_dm");
+  InitialConditions gas = ics::make_problem(cfg);
+  InitialConditions dm = ics::plummer_sphere(300, 3);
+  const std::size_t ng = gas.particles.size(), nd = dm.particles.size();
+  InitialConditions ic;
+  ic.internal_energy = gas.internal_energy;
+  ic.has_smoothing_length = true;
+  Particles& P = ic.particles;
+  std::array<std::size_t, kNumTypes> counts{};
+  counts[0] = ng;
+  counts[1] = nd;
+  P.resize(counts);
+  P.box = gas.particles.box;
+  const double c = dm.particles.box.length.x * 0.5, scale = 0.2;
+  for (std::size_t i = 0; i < ng + nd; ++i) {
+    const bool g = i < ng;
+    const Particles& S = g ? gas.particles : dm.particles;
+    const std::size_t j = g ? i : i - ng;
+    P.x[i] = g ? S.x[j] : 1 + scale * (S.x[j] - c);
+    P.y[i] = g ? S.y[j] : 1 + scale * (S.y[j] - c);
+    P.z[i] = g ? S.z[j] : 1 + scale * (S.z[j] - c);
+    P.mass[i] = g ? 0.8 * S.mass[j] : 0.2 * S.mass[j];
+    P.id[i] = i + 1;
+    if (g) {
+      P.gas.h[i] = S.gas.h[j];
+      ic.internal_energy[i] = gas.internal_energy[j];
+    }
+  }
+  const std::string dir = cfg.get_string("output.dir");
+  integrate::Simulation sim(cfg, quiet(), std::move(ic));
+  sim.run();
+  const auto rows = read_energy_csv(dir + "/energy.csv");
+  ASSERT_GE(rows.size(), 5u);
+  double drift = 0;
+  for (const auto& r : rows) drift = std::max(drift, std::abs(r.total - rows.front().total));
+  const Particles& Q = sim.particles();
+  Vec3 mom{};
+  double vdm = 0, msum = 0;
+  for (std::size_t i = 0; i < Q.size(); ++i) {
+    mom += Q.vel(i) * Q.mass[i];
+    msum += Q.mass[i] * norm(Q.vel(i));
+    if (i >= Q.n_gas()) vdm = std::max(vdm, norm(Q.vel(i)));
+  }
+  std::printf("gas + DM (%zu + %zu): max |dE| %.2e of E0 %.4f, |P| / sum m|v| %.2e\n", ng, nd, drift,
+              rows.front().total, norm(mom) / msum);
+  EXPECT_LT(drift / std::abs(rows.front().total), 0.01);
+  EXPECT_LT(norm(mom) / msum, 1e-2);
+  EXPECT_GT(vdm, 0.1);  // the DM clump is bound and moving
+}
