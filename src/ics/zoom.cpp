@@ -60,7 +60,16 @@ void write_cosmological_ics(const std::string& path, const InitialConditions& ic
   meta.used_parameters = used_toml;
   meta.extra_header = std::move(extra);
   meta.extra_header.push_back({"Omega_b", {c.omega_b}});
-  write_snapshot(path, ics.particles, meta);
+  // The ICs hold GADGET's u = v_pec / sqrt(a); a comoving snapshot is written from the canonical
+  // w = a^2 dx/dt = a^1.5 u (its Velocities dataset is then u again, see io/snapshot.cpp).
+  Particles p = ics.particles;
+  const double s = std::pow(a, 1.5);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.vx[i] *= s;
+    p.vy[i] *= s;
+    p.vz[i] *= s;
+  }
+  write_snapshot(path, p, meta);
 }
 
 ZoomResult make_zoom_ics(const ZoomParams& zp) {

@@ -243,6 +243,11 @@ void apply_box(const std::string& file, const Header& hd, const ReadOptions& opt
 void write_snapshot(const std::string& path, const Particles& pc, const SnapshotMeta& meta) {
   Particles& p = const_cast<Particles&>(pc);  // the table's accessors are non-const; only read
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  if (const auto dir = std::filesystem::path(path).parent_path(); !dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);  // `--out out/box/ics.hdf5` on a fresh checkout
+    if (ec) throw InputError(path, "", "cannot create the directory " + dir.string() + ": " + ec.message());
+  }
   try {
     File f = File::create(tmp);
     const Group& root = f.root();

@@ -41,7 +41,8 @@ struct SnapshotMeta {
   std::vector<std::pair<std::string, std::vector<double>>> extra_header;
 };
 
-// Atomic: writes path + ".tmp.<pid>", flushes and closes it, then renames it onto `path`.
+// Atomic: writes path + ".tmp.<pid>", flushes and closes it, then renames it onto `path`
+// (creating missing parent directories).
 // On failure the temporary is removed and an existing `path` is left untouched.
 void write_snapshot(const std::string& path, const Particles& p, const SnapshotMeta& meta);
 
