@@ -137,7 +137,7 @@ TEST(Zoom, EnclosesTheHaloAndHasTheMeanDensity) {
   EXPECT_NEAR(mf / m_sphere, 1.0, 0.02);
   EXPECT_NEAR(ms / m_shell, 1.0, 0.03);
   EXPECT_NEAR(Q.mass[0] / Q.mass[Q.offset(1)], 0.0486 / (0.3 - 0.0486), 1e-12);
-  EXPECT_EQ(Q.count_of(0), Q.count_of(1));  // one gas per DM (the half-cell-shifted sphere holds as many)
+  EXPECT_EQ(Q.count_of(0), Q.count_of(1));  // one gas per DM
   EXPECT_FALSE(Q.box.any_periodic());
 }
 
@@ -150,17 +150,23 @@ TEST(Zoom, ReproducesTheParentsLongWavelengthDisplacements) {
   const double dg = 1000 * z.lc / NL;
   LptPoints pts;
   std::vector<Vec3> disp;
+  Vec3 rel_sum{0, 0, 0};
   const int64_t half = NL / 2;
   // Zoom lattice origin on the effective grid: centre / dg - N_L / 2 (wrap-free in the test box).
   std::array<int64_t, 3> i0{};
   for (int c = 0; c < 3; ++c) i0[c] = int64_t(std::llround(z.centre[c] / dg)) - half;
   for (std::size_t k = Q.offset(1); k < Q.offset(1) + Q.count_of(1); ++k) {
-    const uint64_t q = Q.id[k] - 1;
-    const int64_t m[3] = {int64_t(q / (NL * NL)), int64_t((q / NL) % NL), int64_t(q % NL)};
+    const uint64_t q = Q.id[k] - 1;  // ID = 1 + node index in the (N_L + 1)^3 block
+    const int64_t N1 = NL + 1;
+    const int64_t m[3] = {int64_t(q / (N1 * N1)), int64_t((q / N1) % N1), int64_t(q % N1)};
     pts.index.push_back({i0[0] + m[0], i0[1] + m[1], i0[2] + m[2]});
     const Vec3 rel{double(m[0] - half) * dg, double(m[1] - half) * dg, double(m[2] - half) * dg};
     disp.push_back(Vec3{Q.x[k], Q.y[k], Q.z[k]} - rel);
+    rel_sum += rel;
   }
+  // The kept nodes are symmetric about the zoom centre, as the boundary shell is: an off-centre
+  // high-resolution sphere inside the shell's hole is pulled sideways during the run.
+  EXPECT_LT(norm(rel_sum * (1.0 / double(Q.count_of(1)))), 1e-9 * dg);
   // The parent's field (its modes only, |k_i| < 16) evaluated at the same Lagrangian points.
   LptSpec s;
   s.box = parent().box.box;

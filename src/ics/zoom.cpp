@@ -195,17 +195,23 @@ ZoomResult make_zoom_ics(const ZoomParams& zp) {
   gas.shift = {0.5, 0.5, 0.5};
   std::vector<Vec3> rel_f, rel_g, rel_s;
   std::vector<uint64_t> id_f, id_g, id_s;
-  const uint64_t NL3 = uint64_t(NL) * NL * NL;
-  for (int mx = 0; mx < NL; ++mx)
-    for (int my = 0; my < NL; ++my)
-      for (int mz = 0; mz < NL; ++mz) {
-        const uint64_t id = 1 + (uint64_t(mx) * NL + my) * NL + mz;
+  // Nodes -half..+half about the zoom centre (itself a node) cover the sphere; ID = 1 + the
+  // node's index in that (NL + 1)^3 block, gas IDs offset by (NL + 1)^3.
+  const int N1 = NL + 1;
+  const uint64_t NL3 = uint64_t(N1) * N1 * N1;
+  for (int mx = 0; mx < N1; ++mx)
+    for (int my = 0; my < N1; ++my)
+      for (int mz = 0; mz < N1; ++mz) {
+        const uint64_t id = 1 + (uint64_t(mx) * N1 + my) * N1 + mz;
         // A lattice node carries its DM particle (at the node) and gas particle (at the cell
-        // centre, half a cell further); both are kept when the cell centre is inside the sphere
-        // (the cell centres are symmetric about the zoom centre).
+        // centre, half a cell further, as in the parent box); both are kept when the NODE is
+        // inside the sphere. The kept nodes are then symmetric about the zoom centre like the
+        // boundary shell: selecting by the cell centre instead left the DM sphere off-centre by
+        // half a cell per axis inside the shell's hole, and that lopsided mass pulled the whole
+        // high-resolution region sideways (~10 Mpc/h by z = 0 in a 200 Mpc/h parent).
         const Vec3 r{double(mx - half) * dg, double(my - half) * dg, double(mz - half) * dg};
         const Vec3 rgas = r + Vec3{0.5 * dg, 0.5 * dg, 0.5 * dg};
-        if (norm(rgas) >= rs) continue;
+        if (norm(r) >= rs) continue;
         fine.index.push_back({i0[0] + mx, i0[1] + my, i0[2] + mz});
         rel_f.push_back(r);
         id_f.push_back(id);

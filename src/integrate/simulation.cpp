@@ -375,6 +375,22 @@ void Simulation::compute_forces(std::span<const uint32_t> active_gas,
   const double vacuum_term = cosmo_ && grav_ && !p_.box.any_periodic()
                                  ? 0.5 * cosmo_->params().omega_m * cosmo_->H0() * cosmo_->H0()
                                  : 0.0;
+  // The vacuum term acts about the system's centre of mass: about a fixed point, a sphere whose
+  // mass centre is displaced by the large-scale modes (the zoom's bulk displacement) would feel
+  // Omega_m H0^2 / 2 times that offset, an unphysical pull that grows like D(a) and breaks
+  // momentum conservation; about the centre of mass the term exerts no net force.
+  Vec3 com{0, 0, 0};
+  if (vacuum_term > 0) {
+    double m = 0, cx = 0, cy = 0, cz = 0;
+#pragma omp parallel for reduction(+ : m, cx, cy, cz) schedule(static)
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      m += p_.mass[i];
+      cx += p_.mass[i] * p_.x[i];
+      cy += p_.mass[i] * p_.y[i];
+      cz += p_.mass[i] * p_.z[i];
+    }
+    com = {cx / m, cy / m, cz / m};
+  }
   // Hydro set the gas accelerations; everything else starts from zero. Self-gravity and
   // external fields add; the potential is the sum of both.
   for (std::size_t k = 0; k < active_all.size(); ++k) {
@@ -389,11 +405,11 @@ void Simulation::compute_forces(std::span<const uint32_t> active_gas,
       p_.potential[i] = grav_pot_[k];
       if (vacuum_term > 0) {
         // Comoving, open boundaries (a zoom-in sphere): d(a^2 dx/dt)/dt = (g + Omega_m H0^2 x / 2)
-        // / a, x about the origin (the sphere's centre): the expansion's share of the sphere's own
-        // pull, which the Hubble flow already carries, is removed (GADGET-2 does the same).
-        p_.ax[i] += vacuum_term * p_.x[i];
-        p_.ay[i] += vacuum_term * p_.y[i];
-        p_.az[i] += vacuum_term * p_.z[i];
+        // / a: the expansion's share of the sphere's own pull, which the Hubble flow already
+        // carries, is removed (as in GADGET-2), x measured from the centre of mass (above).
+        p_.ax[i] += vacuum_term * (p_.x[i] - com.x);
+        p_.ay[i] += vacuum_term * (p_.y[i] - com.y);
+        p_.az[i] += vacuum_term * (p_.z[i] - com.z);
       }
     }
     if (pot_.active()) {
