@@ -300,4 +300,17 @@ std::string Config::to_toml() const {
   return o.str();
 }
 
+ParamSpec param_spec(std::string key, ParamType t, ParamValue v, std::string help, std::optional<double> lo,
+                     std::optional<double> hi, bool lo_exclusive) {
+  ParamSpec s;
+  s.key = std::move(key);
+  s.type = t;
+  s.default_value = std::move(v);
+  s.help = std::move(help);
+  s.min = lo;
+  s.max = hi;
+  s.min_exclusive = lo_exclusive;
+  return s;
+}
+
 }  // namespace isph

@@ -249,40 +249,27 @@ InitialConditions make_cluster_ics(const ClusterModel& model,
 
 namespace {
 
-ParamSpec spec(std::string key, ParamType t, ParamValue v, std::string help,
-               std::optional<double> lo = {}, std::optional<double> hi = {}, bool lo_excl = false) {
-  ParamSpec s;
-  s.key = std::move(key);
-  s.type = t;
-  s.default_value = std::move(v);
-  s.help = std::move(help);
-  s.min = lo;
-  s.max = hi;
-  s.min_exclusive = lo_excl;
-  return s;
-}
-
 Schema build_schema() {
   using T = ParamType;
   Schema s;
-  s.add(spec("cluster.m200", T::Float, 1e14, "M200 of the NFW potential in Msun/h", 0.0, {}, true));
-  s.add(spec("cluster.concentration", T::Float, 5.0, "NFW concentration c = r200 / r_s", 0.0, 100.0, true));
-  s.add(spec("cluster.f_gas", T::Float, 0.15, "gas mass within r200 / M200", 0.0, 1.0, true));
-  s.add(spec("cluster.n_gas", T::Int, int64_t{30000}, "number of gas particles", 100.0, 1e9));
-  s.add(spec("cluster.r_max_r200", T::Float, 2.0, "gas truncation radius / r200", 0.2, 20.0, true));
-  s.add(spec("cluster.r_core_r200", T::Float, 0.02, "gas core radius / r200", 0.0, 1.0));
-  s.add(spec("cluster.gamma", T::Float, 5.0 / 3.0, "adiabatic index", 1.0, 3.0, true));
-  s.add(spec("cluster.rotation", T::Float, 0.05, "solid-body rotation speed at r200 / sigma200", -1.0, 1.0));
-  s.add(spec("cluster.neighbours", T::Int, int64_t{32}, "N_nn for the first smoothing lengths", 8.0, 1000.0));
-  s.add(spec("cluster.seed", T::Int, int64_t{42}, "seed of the shell rotations and the stirring field", 0.0, {}));
-  s.add(spec("cluster.hubble", T::Float, 0.7, "h of the gadget unit system", 0.0, 10.0, true));
-  s.add(spec("turbulence.rms", T::Float, 0.25, "stirring rms within r200 / sigma200 (0: none)", 0.0, 5.0));
-  s.add(spec("turbulence.slope", T::Float, 5.0 / 3.0, "E(k) ~ k^-slope of the stirring field", -5.0, 10.0));
-  s.add(spec("turbulence.k_min", T::Float, 2.0, "smallest k of the field in 2 pi / L, L = 2 r_max", 1.0, 1024.0));
-  s.add(spec("turbulence.k_max", T::Float, 16.0, "largest k of the field in 2 pi / L", 1.0, 1024.0));
-  s.add(spec("turbulence.grid", T::Int, int64_t{64}, "grid points per dimension of the random field", 8.0, 1024.0));
+  s.add(param_spec("cluster.m200", T::Float, 1e14, "M200 of the NFW potential in Msun/h", 0.0, {}, true));
+  s.add(param_spec("cluster.concentration", T::Float, 5.0, "NFW concentration c = r200 / r_s", 0.0, 100.0, true));
+  s.add(param_spec("cluster.f_gas", T::Float, 0.15, "gas mass within r200 / M200", 0.0, 1.0, true));
+  s.add(param_spec("cluster.n_gas", T::Int, int64_t{30000}, "number of gas particles", 100.0, 1e9));
+  s.add(param_spec("cluster.r_max_r200", T::Float, 2.0, "gas truncation radius / r200", 0.2, 20.0, true));
+  s.add(param_spec("cluster.r_core_r200", T::Float, 0.02, "gas core radius / r200", 0.0, 1.0));
+  s.add(param_spec("cluster.gamma", T::Float, 5.0 / 3.0, "adiabatic index", 1.0, 3.0, true));
+  s.add(param_spec("cluster.rotation", T::Float, 0.05, "solid-body rotation speed at r200 / sigma200", -1.0, 1.0));
+  s.add(param_spec("cluster.neighbours", T::Int, int64_t{32}, "N_nn for the first smoothing lengths", 8.0, 1000.0));
+  s.add(param_spec("cluster.seed", T::Int, int64_t{42}, "seed of the shell rotations and the stirring field", 0.0, {}));
+  s.add(param_spec("cluster.hubble", T::Float, 0.7, "h of the gadget unit system", 0.0, 10.0, true));
+  s.add(param_spec("turbulence.rms", T::Float, 0.25, "stirring rms within r200 / sigma200 (0: none)", 0.0, 5.0));
+  s.add(param_spec("turbulence.slope", T::Float, 5.0 / 3.0, "E(k) ~ k^-slope of the stirring field", -5.0, 10.0));
+  s.add(param_spec("turbulence.k_min", T::Float, 2.0, "smallest k of the field in 2 pi / L, L = 2 r_max", 1.0, 1024.0));
+  s.add(param_spec("turbulence.k_max", T::Float, 16.0, "largest k of the field in 2 pi / L", 1.0, 1024.0));
+  s.add(param_spec("turbulence.grid", T::Int, int64_t{64}, "grid points per dimension of the random field", 8.0, 1024.0));
   s.add([] {
-    auto p = spec("turbulence.projection", T::String, std::string("solenoidal"),
+    auto p = param_spec("turbulence.projection", T::String, std::string("solenoidal"),
                   "none, solenoidal or compressive");
     p.choices = {"none", "solenoidal", "compressive"};
     return p;

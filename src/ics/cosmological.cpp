@@ -306,33 +306,20 @@ BoxIcs make_box_ics(const BoxParams& p) {
 
 namespace {
 
-ParamSpec spec(std::string key, ParamType t, ParamValue v, std::string help, std::optional<double> lo = {},
-               std::optional<double> hi = {}, bool lo_excl = false) {
-  ParamSpec s;
-  s.key = std::move(key);
-  s.type = t;
-  s.default_value = std::move(v);
-  s.help = std::move(help);
-  s.min = lo;
-  s.max = hi;
-  s.min_exclusive = lo_excl;
-  return s;
-}
-
 Schema build_box_schema() {
   using T = ParamType;
   Schema s;
   cosmology::add_cosmology_keys(s);
-  s.add(spec("box.size", T::Float, 100.0, "comoving box side in Mpc/h", 0.0, 1e5, true));
-  s.add(spec("box.n", T::Int, int64_t{64}, "lattice points per side (even); n^3 DM (and n^3 gas) particles", 2.0, 4096.0));
-  s.add(spec("box.z_start", T::Float, 49.0, "starting redshift (paper: 49)", 0.0, 1000.0, true));
-  s.add(spec("box.gas", T::Bool, false, "one gas particle per lattice point besides the DM one (offset by half a cell)"));
-  s.add(spec("box.lpt", T::Int, int64_t{1}, "1: Zel'dovich, 2: second-order LPT", 1.0, 2.0));
-  s.add(spec("box.seed", T::Int, int64_t{1}, "seed of the white noise (per Fourier mode)", 0.0, {}));
-  s.add(spec("box.temperature", T::Float, 100.0, "initial gas temperature in K", 0.0, 1e9));
-  s.add(spec("box.gamma", T::Float, 5.0 / 3.0, "adiabatic index of the gas", 1.0, 3.0, true));
-  s.add(spec("box.neighbours", T::Int, int64_t{32}, "N_nn of the first smoothing lengths (eq. 2)", 8.0, 1000.0));
-  s.add(spec("box.max_memory_gb", T::Float, 8.0, "refuse FFT grids needing more memory than this", 0.0, 1e6, true));
+  s.add(param_spec("box.size", T::Float, 100.0, "comoving box side in Mpc/h", 0.0, 1e5, true));
+  s.add(param_spec("box.n", T::Int, int64_t{64}, "lattice points per side (even); n^3 DM (and n^3 gas) particles", 2.0, 4096.0));
+  s.add(param_spec("box.z_start", T::Float, 49.0, "starting redshift (paper: 49)", 0.0, 1000.0, true));
+  s.add(param_spec("box.gas", T::Bool, false, "one gas particle per lattice point besides the DM one (offset by half a cell)"));
+  s.add(param_spec("box.lpt", T::Int, int64_t{1}, "1: Zel'dovich, 2: second-order LPT", 1.0, 2.0));
+  s.add(param_spec("box.seed", T::Int, int64_t{1}, "seed of the white noise (per Fourier mode)", 0.0, {}));
+  s.add(param_spec("box.temperature", T::Float, 100.0, "initial gas temperature in K", 0.0, 1e9));
+  s.add(param_spec("box.gamma", T::Float, 5.0 / 3.0, "adiabatic index of the gas", 1.0, 3.0, true));
+  s.add(param_spec("box.neighbours", T::Int, int64_t{32}, "N_nn of the first smoothing lengths (eq. 2)", 8.0, 1000.0));
+  s.add(param_spec("box.max_memory_gb", T::Float, 8.0, "refuse FFT grids needing more memory than this", 0.0, 1e6, true));
   return s;
 }
 
