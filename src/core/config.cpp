@@ -300,7 +300,7 @@ std::string Config::to_toml() const {
   return o.str();
 }
 
-ParamSpec param_spec(std::string key, ParamType t, ParamValue v, std::string help, std::optional<double> lo,
+ParamSpec param_spec(std::string key, ParamType t, std::optional<ParamValue> v, std::string help, std::optional<double> lo,
                      std::optional<double> hi, bool lo_exclusive) {
   ParamSpec s;
   s.key = std::move(key);

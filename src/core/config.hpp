@@ -30,9 +30,9 @@ struct ParamSpec {
   std::string help;
 };
 
-// A schema entry with a default value and an optional numeric range (the common case of the
-// tools' own schemas: `isph ics cluster`, `isph ics box`).
-ParamSpec param_spec(std::string key, ParamType t, ParamValue v, std::string help, std::optional<double> lo = {},
+// A schema entry with a default value (none: required) and an optional numeric range (the common
+// case of the tools' own schemas: `isph ics cluster`, `isph ics box`, `isph zoom`).
+ParamSpec param_spec(std::string key, ParamType t, std::optional<ParamValue> v, std::string help, std::optional<double> lo = {},
                      std::optional<double> hi = {}, bool lo_exclusive = false);
 
 class Schema {

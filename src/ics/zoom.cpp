@@ -310,15 +310,7 @@ Schema build_zoom_schema() {
   Schema s;
   auto add = [&](std::string key, T t, std::optional<ParamValue> v, std::string help, std::optional<double> lo = {},
                  std::optional<double> hi = {}, bool excl = false) {
-    ParamSpec p;
-    p.key = std::move(key);
-    p.type = t;
-    p.default_value = std::move(v);
-    p.help = std::move(help);
-    p.min = lo;
-    p.max = hi;
-    p.min_exclusive = excl;
-    s.add(std::move(p));
+    s.add(param_spec(std::move(key), t, std::move(v), std::move(help), lo, hi, excl));
   };
   add("zoom.parent_ics", T::String, std::nullopt, "parent box ICs written by `isph ics box` (HDF5)");
   add("zoom.parent_snapshot", T::String, std::nullopt, "the parent's z = 0 snapshot (HDF5, with ParticleIDs)");
