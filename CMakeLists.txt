@@ -77,14 +77,17 @@ isph_module(tree      DIRS tree              DEPS isph_core)
 isph_module(hydro     DIRS hydro             DEPS isph_tree)
 isph_module(io        DIRS io                DEPS isph_core isph_hdf5)
 isph_module(cosmology DIRS cosmology         DEPS isph_core GSL::gsl)
+# Radiative gas physics of Sect. 2.4 (cooling, star formation, supernova feedback): the source
+# terms of eq. (21) and the star particles, shared by the engine and the analysis.
+isph_module(physics   DIRS physics           DEPS isph_core)
 isph_module(gravity   DIRS gravity           DEPS isph_tree isph_fftw)
 isph_module(ics       DIRS ics               DEPS isph_hydro isph_cosmology isph_io isph_fftw GSL::gsl)
-isph_module(integrate DIRS integrate external DEPS isph_hydro isph_gravity isph_cosmology isph_io isph_ics)
-isph_module(analysis  DIRS analysis          DEPS isph_hydro isph_io isph_cosmology isph_fftw GSL::gsl)
+isph_module(integrate DIRS integrate external DEPS isph_physics isph_hydro isph_gravity isph_cosmology isph_io isph_ics)
+isph_module(analysis  DIRS analysis          DEPS isph_physics isph_hydro isph_io isph_cosmology isph_fftw GSL::gsl)
 isph_module(halos     DIRS halos             DEPS isph_analysis)
 
 add_library(isph_lib INTERFACE)
-target_link_libraries(isph_lib INTERFACE isph_halos isph_analysis isph_integrate isph_gravity isph_cosmology isph_hydro isph_io isph_ics isph_tree isph_core)
+target_link_libraries(isph_lib INTERFACE isph_halos isph_analysis isph_integrate isph_physics isph_gravity isph_cosmology isph_hydro isph_io isph_ics isph_tree isph_core)
 
 # ---- the command line: one file per subcommand ----
 file(GLOB ISPH_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/isph/*.cpp)
