@@ -1,8 +1,10 @@
 #pragma once
 // The simulation driver: kick-drift-kick leapfrog on hierarchical power-of-two time steps with
 // the Saitoh & Makino (2009) neighbour time-step limiter, calling the hydro loops (src/hydro),
-// external potentials (src/external) and snapshot I/O (src/io). It owns the particles and the
-// timeline; physics lives in the modules it calls.
+// self-gravity (src/gravity), external potentials (src/external) and snapshot I/O (src/io). It
+// owns the particles and the timeline; physics lives in the modules it calls. The methods are
+// spread over one file per stage (propagator.cpp lists them); static and comoving runs take the
+// same code path, parameterised by the expansion (a = 1, H = 0 when static; expansion.cpp).
 #include <chrono>
 #include <map>
 #include <memory>
@@ -18,6 +20,7 @@
 #include "gravity/gravity.hpp"
 #include "hydro/hydro.hpp"
 #include "integrate/energy_log.hpp"
+#include "integrate/phases.hpp"
 #include "integrate/timeline.hpp"
 #include "io/snapshot.hpp"
 #include "tree/octree.hpp"
@@ -28,12 +31,21 @@ class logger;
 
 namespace isph::integrate {
 
+// [integrator] and the entropy floor, read once.
 struct IntegratorParams {
   double acceleration_eta = 0.3;
+  double min_entropy = 0;  // hydro.min_entropy: floor of A after a kick
   bool limiter = true;
   int limiter_bins = 2;  // log2(limiter_ratio)
   bool global_steps = false;
   static IntegratorParams from_config(const Config& cfg);
+};
+
+// [run] and [output] keys the run loop needs, read once.
+struct RunParams {
+  int64_t max_steps = 0;     // run.max_steps (0: no limit)
+  int64_t log_interval = 1;  // output.log_interval
+  static RunParams from_config(const Config& cfg);
 };
 
 struct RunOptions {
@@ -59,9 +71,9 @@ class Simulation {
   int64_t steps() const { return step_; }
   const hydro::HydroStats& hydro_stats() const { return hstats_; }
   EnergyRow energy() const;
-  const std::map<std::string, double>& phase_seconds() const { return phase_s_; }
+  const std::map<std::string, double>& phase_seconds() const { return phases_.wall(); }
   // Process CPU time (all threads) per phase.
-  const std::map<std::string, double>& phase_cpu_seconds() const { return phase_cpu_s_; }
+  const std::map<std::string, double>& phase_cpu_seconds() const { return phases_.cpu(); }
   std::string snapshot_path(int index) const;
 
  private:
@@ -72,6 +84,11 @@ class Simulation {
   void start_from_ics(InitialConditions ics);
   void start_from_restart(Particles p, const SnapshotMeta& meta);
   void reorder();
+  // One step (propagator.cpp) and its stages.
+  void step();
+  void collect_active();  // active_all_, active_gas_: the particles whose step ends now
+  void maybe_reorder();
+  void log_hydro_warnings();
   void compute_forces(std::span<const uint32_t> active_gas, std::span<const uint32_t> active_all);
   void open_kick();
   int64_t drift_to_next();  // positions of all, h of the gas; the rest on demand:
@@ -91,7 +108,11 @@ class Simulation {
   // the hydro dw/dt is multiplied by a so that one kick int dt / a serves all accelerations; the
   // entropy is kicked with int dt. Ticks are doubles so that step midpoints are exact.
   double tau() const { return timeline_.time_of(ti_current_); }
-  double a_at(double ti) const;
+  double a_at(double ti) const;       // the scale factor at tick ti (1 in static runs)
+  double hubble_at(double a) const;   // H(a) in code units (0 in static runs)
+  // The velocity divergence that moves h and rho_c: div_x(dx/dt) = a^2 (div v - 3 H) of the
+  // physical div v held since the particle's last force evaluation at tick ti (div v if static).
+  double comoving_divergence(double div_v, int64_t ti) const;
   hydro::Expansion expansion() const;  // (a, H) now; (1, 0) if static
   double time_integral(double ti0, double ti1, double power) const;  // int dt / a^power; dt if static
   double kick_factor(double ti0, double ti1) const { return time_integral(ti0, ti1, 1.0); }
@@ -110,6 +131,7 @@ class Simulation {
   hydro::HydroParams hp_;
   hydro::HydroStats hstats_;
   IntegratorParams ip_;
+  RunParams rp_;
   external::Potential pot_;
   gravity::GravityParams gp_;
   std::unique_ptr<gravity::Solver> grav_;  // null when gravity.enabled = false
@@ -134,7 +156,9 @@ class Simulation {
   double snapshot_interval_ = 0, energy_interval_ = 0;
   int64_t snap_ticks_ = 0;             // snapshot spacing in ticks (0: only t_end)
   double next_energy_time_ = 0;
-  std::map<std::string, double> phase_s_, phase_cpu_s_;
+  std::vector<uint32_t> active_all_, active_gas_;  // of the current step
+  double last_step_ = 0;                           // the last step's length (timeline units)
+  Phases phases_;
   std::chrono::steady_clock::time_point wall_start_;
   double t_wall_start_sim_ = 0;
   std::size_t isph_fallbacks_logged_ = 0;

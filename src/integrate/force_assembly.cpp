@@ -1,0 +1,134 @@
+// Force assembly: hydro (eqs. 13, 21), self-gravity, external potentials and the vacuum term of
+// open comoving regions, summed into one acceleration per active particle.
+
+#include "hydro/hydro.hpp"
+#include "hydro/pass.hpp"
+#include "integrate/simulation.hpp"
+
+namespace isph::integrate {
+
+void Simulation::compute_forces(std::span<const uint32_t> active_gas,
+                                std::span<const uint32_t> active_all) {
+  const std::size_t ng = p_.n_gas();
+  if (grav_) {
+    // |a| of the previous step for the relative opening criterion (0 at the start: geometric).
+    a_old_.resize(p_.size());
+    for (uint32_t i : active_all) a_old_[i] = norm(p_.acc(i));
+  }
+  const hydro::Expansion ex = expansion();
+  if (ng > 0 && !active_gas.empty()) {
+    {
+      const auto t = phases_.scope("tree");
+      // Rebuild (Morton keys, sort, topology) only after a reorder or once the gas updated since
+      // the last build exceeds a tenth of it (as GADGET-2's TreeDomainUpdateFrequency); otherwise
+      // refit the node bounds of the existing topology to the drifted positions, O(N) but ~10x
+      // cheaper than a build of unsorted points. Neighbour sets and their order (sorted by index)
+      // do not depend on the topology, so this changes the cost only, never a result.
+      if (!gas_tree_valid_ || gas_tree_updates_ >= ng / 10 || gas_tree_.x() != p_.x.data()) {
+        gas_tree_.build(p_.x.data(), p_.y.data(), p_.z.data(), ng, p_.box);
+        gas_tree_valid_ = true;
+        gas_tree_updates_ = 0;
+      } else {
+        gas_tree_.refit();
+      }
+      gas_tree_updates_ += active_gas.size();
+    }
+    predict_gas(active_gas);  // the targets' predicted A enters their pressure
+    {
+      const auto t = phases_.scope("density");
+      hydro::compute_density(p_, gas_tree_, active_gas, hp_, hstats_, ex);
+    }
+    {
+      const auto t = phases_.scope("neighbour lists");
+      nl_ = hydro::symmetric_neighbour_lists(gas_tree_, p_, active_gas, hp_, radii_);
+      nl_owner_.assign(active_gas.begin(), active_gas.end());
+    }
+    {
+      // Gradients and forces read the neighbours' predicted state: predict those not yet at now.
+      std::vector<uint32_t>& todo = predict_todo_;
+      todo.clear();
+      if (predict_mark_.size() != ng) predict_mark_.assign(ng, 0);
+      for (uint32_t j : nl_.index)
+        if (ti_pred_[j] != ti_current_ && !predict_mark_[j]) {
+          predict_mark_[j] = 1;
+          todo.push_back(j);
+        }
+      for (uint32_t j : todo) predict_mark_[j] = 0;
+      predict_gas(todo);
+    }
+    {
+      const auto t = phases_.scope("gradients");
+      hydro::compute_gradients(p_, nl_, active_gas, hp_, hstats_, ex);
+    }
+    {
+      const auto t = phases_.scope("forces");
+      hydro::compute_forces(p_, nl_, active_gas, hp_, hstats_, ex);
+    }
+  }
+  if (grav_) {
+    const auto t = phases_.scope("gravity");
+    grav_acc_.resize(active_all.size());
+    grav_pot_.resize(active_all.size());
+    grav_->compute(p_.x.data(), p_.y.data(), p_.z.data(), p_.mass.data(), p_.softening.data(),
+                   p_.size(), active_all, a_old_.data(), grav_acc_.data(), grav_pot_.data());
+  }
+  const auto t = phases_.scope("external");
+  const double vacuum_term = cosmo_ && grav_ && !p_.box.any_periodic()
+                                 ? 0.5 * cosmo_->params().omega_m * cosmo_->H0() * cosmo_->H0()
+                                 : 0.0;
+  // The vacuum term acts about the system's centre of mass: about a fixed point, a sphere whose
+  // mass centre is displaced by the large-scale modes (the zoom's bulk displacement) would feel
+  // Omega_m H0^2 / 2 times that offset, an unphysical pull that grows like D(a) and breaks
+  // momentum conservation; about the centre of mass the term exerts no net force.
+  Vec3 com{0, 0, 0};
+  if (vacuum_term > 0) {
+    // A serial sum: an OpenMP reduction's order depends on the thread count, and the centre of
+    // mass feeds the dynamics (runs must not depend on the number of threads).
+    double m = 0, cx = 0, cy = 0, cz = 0;
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      m += p_.mass[i];
+      cx += p_.mass[i] * p_.x[i];
+      cy += p_.mass[i] * p_.y[i];
+      cz += p_.mass[i] * p_.z[i];
+    }
+    com = {cx / m, cy / m, cz / m};
+  }
+  // Hydro set the gas accelerations; everything else starts from zero. Self-gravity and
+  // external fields add; the potential is the sum of both.
+  for (std::size_t k = 0; k < active_all.size(); ++k) {
+    const uint32_t i = active_all[k];
+    if (i >= ng) {
+      p_.ax[i] = p_.ay[i] = p_.az[i] = 0;
+    } else {
+      // Comoving: the hydro loops return dw/dt; one kick factor int dt / a serves gravity and
+      // hydro alike when the hydro part is multiplied by a at the force time (second order, as
+      // the a-dependence of the hydro force itself is taken at the force time). a = 1 if static.
+      p_.ax[i] *= ex.a;
+      p_.ay[i] *= ex.a;
+      p_.az[i] *= ex.a;
+    }
+    if (grav_) {
+      p_.ax[i] += grav_acc_[k].x;
+      p_.ay[i] += grav_acc_[k].y;
+      p_.az[i] += grav_acc_[k].z;
+      p_.potential[i] = grav_pot_[k];
+      if (vacuum_term > 0) {
+        // Comoving, open boundaries (a zoom-in sphere): d(a^2 dx/dt)/dt = (g + Omega_m H0^2 x / 2)
+        // / a: the expansion's share of the sphere's own pull, which the Hubble flow already
+        // carries, is removed (as in GADGET-2), x measured from the centre of mass (above).
+        p_.ax[i] += vacuum_term * (p_.x[i] - com.x);
+        p_.ay[i] += vacuum_term * (p_.y[i] - com.y);
+        p_.az[i] += vacuum_term * (p_.z[i] - com.z);
+      }
+    }
+    if (pot_.active()) {
+      const Vec3 g = pot_.acceleration(p_.pos(i));
+      p_.ax[i] += g.x;
+      p_.ay[i] += g.y;
+      p_.az[i] += g.z;
+      p_.potential[i] = (grav_ ? grav_pot_[k] : 0.0) + pot_.phi(p_.pos(i));
+    }
+  }
+}
+
+}  // namespace isph::integrate

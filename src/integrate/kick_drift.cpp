@@ -1,0 +1,131 @@
+// Kick-drift-kick leapfrog on the integer timeline: the half kicks of v and A, the drift of
+// positions and h, and the on-demand prediction of the gas state.
+
+#include <algorithm>
+#include <cmath>
+
+#include "eos/eos.hpp"
+#include "hydro/hydro.hpp"
+#include "integrate/simulation.hpp"
+
+namespace isph::integrate {
+
+void Simulation::open_kick() {
+  const auto t = phases_.scope("kick/drift");
+  const std::size_t ng = p_.n_gas();
+  const double amin = ip_.min_entropy;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    if (p_.ti_begin[i] != ti_current_) continue;
+    const double t0 = static_cast<double>(p_.ti_begin[i]), tm = 0.5 * static_cast<double>(p_.ti_begin[i] + p_.ti_end[i]);
+    const double dt2 = kick_factor(t0, tm);
+    p_.vx[i] += p_.ax[i] * dt2;
+    p_.vy[i] += p_.ay[i] * dt2;
+    p_.vz[i] += p_.az[i] * dt2;
+    if (i < ng) {
+      // A may fall by at most half over one step (as GADGET-2 does): the entropy rate is held for
+      // the whole step, and a larger decrease (conduction or the ISPH energy term on a strongly
+      // cooling particle) would drive the predicted A, hence P and c, negative.
+      double& dadt = p_.gas.dentropy_dt[i];
+      const double full = entropy_kick_factor(t0, static_cast<double>(p_.ti_end[i]));
+      if (full > 0 && dadt * full < -0.5 * p_.gas.entropy[i]) dadt = -0.5 * p_.gas.entropy[i] / full;
+      p_.gas.entropy[i] = std::max(amin, p_.gas.entropy[i] + dadt * entropy_kick_factor(t0, tm));
+    }
+  }
+}
+
+int64_t Simulation::drift_to_next() {
+  const auto t = phases_.scope("kick/drift");
+  int64_t ti_next = timeline_.ti_end;
+  for (std::size_t i = 0; i < p_.size(); ++i) ti_next = std::min(ti_next, p_.ti_end[i]);
+  const double tnext = static_cast<double>(ti_next);
+  const double dt = drift_factor(static_cast<double>(ti_current_), tnext);  // dt, or int dt / a^2 (comoving)
+  const std::size_t ng = p_.n_gas();
+  auto& g = p_.gas;
+  const double h_max = hydro::max_smoothing_length(p_.box, hp_);
+  if (ti_pred_.size() != ng) ti_pred_.assign(ng, ti_current_);
+  // Positions of everyone, and h of the gas (the neighbour searches need every h: symmetric
+  // lists, eq. 9); the rest of the gas state is predicted on demand (predict_gas), so a step with
+  // few active particles does not pay the O(N) transcendental functions of the full prediction.
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    p_.x[i] = p_.box.wrap(p_.x[i] + p_.vx[i] * dt, 0);
+    p_.y[i] = p_.box.wrap(p_.y[i] + p_.vy[i] * dt, 1);
+    p_.z[i] = p_.box.wrap(p_.z[i] + p_.vz[i] * dt, 2);
+    if (i >= ng) continue;
+    // h follows the continuity equation until recomputed: d ln h/dt = div v / 3 (comoving:
+    // div_x w = a^2 (div v - 3H) held since the particle's last force evaluation).
+    const double div = comoving_divergence(g.div_v[i], p_.ti_begin[i]);
+    g.h[i] = std::min(h_max, g.h[i] * std::exp(div * dt / 3.0));
+  }
+  ti_current_ = ti_next;
+  return ti_next;
+}
+
+void Simulation::predict_gas(std::span<const uint32_t> idx) {
+  const auto t = phases_.scope("kick/drift");
+  auto& g = p_.gas;
+  const double gamma = hp_.gamma, tnow = static_cast<double>(ti_current_);
+  const double cfac = eos::IdealGas{gamma}.sound_speed_factor(a_at(tnow));
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(idx.size());
+  // idx holds no duplicates (each particle is written by one thread only).
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const uint32_t i = idx[static_cast<std::size_t>(k)];
+    if (ti_pred_[i] == ti_current_) continue;
+    // Predicted state at now from the half-kicked one: v(t) = v_half + a (t - t_mid) (comoving:
+    // the kick factors from t_mid to t); the interval since the last prediction never crosses
+    // the particle's own step boundary (it is predicted when it becomes active).
+    const double tmid = 0.5 * static_cast<double>(p_.ti_begin[i] + p_.ti_end[i]);
+    const double kv = kick_factor(tmid, tnow), ka = entropy_kick_factor(tmid, tnow);
+    g.vpx[i] = p_.vx[i] + p_.ax[i] * kv;
+    g.vpy[i] = p_.vy[i] + p_.ay[i] * kv;
+    g.vpz[i] = p_.vz[i] + p_.az[i] * kv;
+    g.entropy_pred[i] = g.entropy[i] + g.dentropy_dt[i] * ka;
+    // Density follows the continuity equation until recomputed: d ln rho/dt = -div v (comoving:
+    // d ln rho_c/dt = -div_x(dx/dt), see drift_to_next), from the last prediction to now.
+    const double div = comoving_divergence(g.div_v[i], p_.ti_begin[i]);
+    g.rho[i] *= std::exp(-div * drift_factor(static_cast<double>(ti_pred_[i]), tnow));
+    g.pressure[i] = g.entropy_pred[i] * std::pow(g.rho[i], gamma);
+    g.sound_speed[i] = cfac * std::sqrt(gamma * g.pressure[i] / g.rho[i]);
+    ti_pred_[i] = ti_current_;
+  }
+}
+
+void Simulation::predict_all_gas() {
+  const std::size_t ng = p_.n_gas();
+  if (ti_pred_.size() != ng) ti_pred_.assign(ng, ti_current_);
+  std::vector<uint32_t> todo;
+  for (std::size_t i = 0; i < ng; ++i)
+    if (ti_pred_[i] != ti_current_) todo.push_back(static_cast<uint32_t>(i));
+  predict_gas(todo);
+}
+
+void Simulation::close_kick(std::span<const uint32_t> active_all) {
+  const auto t = phases_.scope("kick/drift");
+  const std::size_t ng = p_.n_gas();
+  const double amin = ip_.min_entropy;
+  std::vector<uint32_t> act_gas;
+  std::vector<double> dts;
+  for (uint32_t i : active_all) {
+    const double t0 = static_cast<double>(p_.ti_begin[i]), t1 = static_cast<double>(p_.ti_end[i]);
+    const double tm = 0.5 * (t0 + t1);
+    const double dt2 = kick_factor(tm, t1);
+    p_.vx[i] += p_.ax[i] * dt2;
+    p_.vy[i] += p_.ay[i] * dt2;
+    p_.vz[i] += p_.az[i] * dt2;
+    if (i < ng) {
+      const double dt = entropy_kick_factor(t0, t1);  // the step in physical time
+      p_.gas.entropy[i] = std::max(amin, p_.gas.entropy[i] + p_.gas.dentropy_dt[i] * entropy_kick_factor(tm, t1));
+      p_.gas.entropy_pred[i] = p_.gas.entropy[i];
+      p_.gas.vpx[i] = p_.vx[i];
+      p_.gas.vpy[i] = p_.vy[i];
+      p_.gas.vpz[i] = p_.vz[i];
+      act_gas.push_back(i);
+      dts.push_back(dt);
+    }
+  }
+  hydro::update_viscosity(p_, act_gas, dts, hp_, expansion());
+}
+
+}  // namespace isph::integrate

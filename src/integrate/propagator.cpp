@@ -1,0 +1,101 @@
+// The propagator: the order of one step of the hierarchical kick-drift-kick leapfrog, and the
+// run loop around it. Each stage is one function of its own file:
+//   kick_drift.cpp      open_kick, drift_to_next, close_kick (and the on-demand gas prediction)
+//   force_assembly.cpp  compute_forces: hydro (src/hydro) + self-gravity + external + vacuum term
+//   time_steps.cpp      assign_time_steps: the criteria and the Saitoh & Makino (2009) limiter
+//   expansion.cpp       a(t), H(a) and the kick/drift integrals (static runs: a = 1, H = 0)
+//   outputs.cpp         energy.csv, snapshots, progress lines
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+
+#include "hydro/hydro.hpp"
+#include "integrate/simulation.hpp"
+
+namespace isph::integrate {
+
+void Simulation::step() {
+  open_kick();                              // v, A of the particles starting a step: to mid-step
+  const int64_t ti_prev = ti_current_;
+  drift_to_next();                          // to the earliest step end: x of all, h of the gas
+  collect_active();                         // the particles whose step ends now
+  compute_forces(active_gas_, active_all_); // at the new positions
+  close_kick(active_all_);                  // v, A of the active particles: to the step end
+  ++step_;
+  log_hydro_warnings();
+  // New steps are assigned (and a due reorder done) before outputs, so that a snapshot holds
+  // exactly the state the next step starts from: restarts are bit-identical.
+  if (ti_current_ < timeline_.ti_end) assign_time_steps(active_all_, false);
+  maybe_reorder();
+  last_step_ = timeline_.dt_of(ti_current_ - ti_prev);
+}
+
+int64_t Simulation::run() {
+  t_wall_start_sim_ = tau();
+  wall_start_ = std::chrono::steady_clock::now();
+  int64_t steps_here = 0;
+  while (ti_current_ < timeline_.ti_end) {
+    if (rp_.max_steps > 0 && steps_here >= rp_.max_steps) {
+      log_->warn("stopping after run.max_steps = {} steps at t = {} (no final snapshot)", rp_.max_steps, time());
+      break;
+    }
+    step();
+    ++steps_here;
+    maybe_outputs(false);
+    if (step_ % rp_.log_interval == 0) log_progress(active_all_.size(), last_step_);
+  }
+  predict_all_gas();  // the particles() seen after run() are all at the current time
+  double total = 0;
+  for (const auto& [k, v] : phases_.wall()) total += v;
+  log_->info("done: {} steps, t = {:.6g}; time per phase:", steps_here, time());
+  for (const auto& [k, v] : phases_.wall())
+    log_->info("  {:<16} {:9.3f} s  ({:5.1f}%)  cpu {:9.3f} s", k, v, 100 * v / std::max(total, 1e-300),
+               phases_.cpu().count(k) ? phases_.cpu().at(k) : 0.0);
+  return steps_here;
+}
+
+void Simulation::collect_active() {
+  const auto t = phases_.scope("bookkeeping");
+  const std::size_t ng = p_.n_gas();
+  active_all_.clear();
+  active_gas_.clear();
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    if (p_.ti_end[i] == ti_current_) {
+      active_all_.push_back(static_cast<uint32_t>(i));
+      if (i < ng) active_gas_.push_back(static_cast<uint32_t>(i));
+    }
+}
+
+void Simulation::maybe_reorder() {
+  // Every 64 steps, at a synchronisation point (every particle starts a step now), the
+  // space-filling-curve order of each type is restored (reorder).
+  if (step_ % 64 != 0 || ti_current_ >= timeline_.ti_end) return;
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    if (p_.ti_begin[i] != ti_current_) return;
+  predict_all_gas();  // (a no-op at a synchronisation point: everyone was just updated)
+  const auto t = phases_.scope("reorder");
+  reorder();
+  nl_owner_.clear();  // lists refer to the old order; rebuilt by the next force step
+  gas_tree_valid_ = false;
+}
+
+void Simulation::log_hydro_warnings() {
+  if (hstats_.h_limited > h_limited_logged_) {
+    const double hmax = hydro::max_smoothing_length(p_.box, hp_);
+    if (std::isfinite(hmax))
+      log_->warn("{} smoothing lengths so far were clamped at the largest h the periodic box allows ({:.4g}) "
+                 "or did not converge: the box is too small for the kernel there",
+                 hstats_.h_limited, hmax);
+    else
+      log_->warn("{} smoothing-length solutions so far did not converge (eq. 2): isolated gas particles "
+                 "without N_nn neighbours, or a blown-up state", hstats_.h_limited);
+    h_limited_logged_ = hstats_.h_limited * 2;
+  }
+  if (hstats_.isph_fallbacks > isph_fallbacks_logged_) {
+    log_->warn("ISPH: {} ill-conditioned tau matrices so far fell back to kernel gradients",
+               hstats_.isph_fallbacks);
+    isph_fallbacks_logged_ = hstats_.isph_fallbacks * 2;
+  }
+}
+
+}  // namespace isph::integrate
