@@ -3,6 +3,8 @@
 // is generated from it by `isph params`).
 #include "core/config.hpp"
 #include "cosmology/config.hpp"
+#include "physics/feedback/feedback.hpp"
+#include "physics/star_formation/star_formation.hpp"
 
 namespace isph {
 
@@ -156,6 +158,9 @@ Schema build() {
   s.add(ranged(def("gravity.asmth", T::Float, 1.25, "TreePM split r_s = asmth L / pm_grid"), 0.0, 10.0, true));
   s.add(ranged(def("gravity.rcut", T::Float, 4.5, "TreePM short-range cutoff in units of r_s"), 0.0, 20.0, true));
   s.add(ranged(def("gravity.timestep_eta", T::Float, 0.025, "dt <= sqrt(2 eta eps / |a|)"), 0.0, 10.0, true));
+  // [star_formation] and [feedback] (paper Sect. 2.4; src/physics)
+  physics::add_star_formation_keys(s);
+  physics::add_feedback_keys(s);
   return s;
 }
 
