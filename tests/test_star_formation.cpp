@@ -149,7 +149,7 @@ TEST(StarFormation, MonteCarloReproducesIntegratedLaw) {
           if (gas[i] <= 0) continue;
           const double u = counter_uniform(p.seed, static_cast<uint64_t>(i) + 1000, tick, 0);
           const auto d = star_formation_decision(gas[i], m0, dt, t_dyn, p, u);
-          ASSERT_LE(d.probability, 1.0);
+          ASSERT_FALSE(d.clipped);
           if (!d.spawn) continue;
           ++spawned;
           star[i] += d.star_mass;
@@ -208,6 +208,14 @@ TEST(StarFormation, DecisionMassesAndProbability) {
   EXPECT_TRUE(d.whole_conversion);
   EXPECT_DOUBLE_EQ(d.star_mass, 1.4);
   EXPECT_NEAR(d.probability, 1 - std::exp(-0.05), 1e-15);
+  // The step limit for p = 1: exactly there p = 1 (m_gas = 3 m_*: 1 - exp(-c dt) = 1/3), beyond
+  // it the decision says it was clipped; a whole conversion has no limit.
+  const double dtm = star_formation_max_dt(3.0, 3.0, 1.0, p);
+  EXPECT_NEAR(dtm, -std::log(2.0 / 3.0) / 0.1, 1e-12);
+  EXPECT_NEAR(star_formation_decision(3.0, 3.0, dtm, 1.0, p, 0.5).probability, 1.0, 1e-12);
+  EXPECT_TRUE(star_formation_decision(3.0, 3.0, 1.01 * dtm, 1.0, p, 0.5).clipped);
+  EXPECT_FALSE(star_formation_decision(3.0, 3.0, 0.99 * dtm, 1.0, p, 0.5).clipped);
+  EXPECT_TRUE(std::isinf(star_formation_max_dt(1.4, 3.0, 1.0, p)));
   // dt = 0: nothing forms, whatever the draw.
   EXPECT_FALSE(star_formation_decision(3.0, 3.0, 0.0, 1.0, p, 0.0).spawn);
   EXPECT_THROW(star_formation_decision(1.0, 1.0, 0.1, 0.0, p, 0.5), std::invalid_argument);
@@ -286,7 +294,7 @@ TEST(Feedback, ImfNumbersAgainstQuadrature) {
   p.snii_efficiency = 0.5;
   const auto r = snii_release(p, 1e6, 0.01);
   EXPECT_DOUBLE_EQ(r.number, 1e6 * snii_number_per_msun(p));
-  EXPECT_NEAR(r.energy_erg, 0.5 * 1e51 * 1e6 * 7.4234e-3, 1e-3 * r.energy_erg);
+  EXPECT_NEAR(r.energy_erg, 0.5 * 1e51 * 1e6 * 7.4218e-3, 1e-3 * r.energy_erg);
   EXPECT_DOUBLE_EQ(r.energy_erg, 0.5 * 1e51 * r.number);
   EXPECT_NEAR(r.mass_msun, 1e5, 1e-9);
   EXPECT_NEAR(r.metal_mass_msun, (0.01 * 0.1 + 0.02 * 0.9) * 1e6, 1e-9);

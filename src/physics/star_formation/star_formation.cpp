@@ -1,6 +1,7 @@
 #include "physics/star_formation/star_formation.hpp"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -94,8 +95,17 @@ SpawnDecision star_formation_decision(double m_gas, double m_gas_initial, double
   // Expected mass of the step: the exact integral of dm_*/dt = -dm_gas/dt = c_* m_gas / t_dyn.
   d.expected_mass = -m_gas * std::expm1(-p.efficiency * dt / t_dyn);
   d.probability = d.expected_mass / d.star_mass;  // SH03 eq. (39)
+  d.clipped = d.probability > 1;
   d.spawn = u < d.probability;
   return d;
+}
+
+double star_formation_max_dt(double m_gas, double m_gas_initial, double t_dyn, const StarFormationParams& p) {
+  if (!(m_gas > 0) || !(m_gas_initial > 0) || !(t_dyn > 0))
+    throw std::invalid_argument("star_formation_max_dt: needs m_gas > 0, m_gas_initial > 0, t_dyn > 0");
+  const double m_nominal = m_gas_initial / p.generations;
+  if (m_gas < 1.5 * m_nominal) return std::numeric_limits<double>::infinity();
+  return -(t_dyn / p.efficiency) * std::log1p(-m_nominal / m_gas);
 }
 
 }  // namespace isph::physics

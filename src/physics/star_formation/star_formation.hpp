@@ -93,6 +93,8 @@ struct SpawnDecision {
   double star_mass = 0;          // its mass (code units of the masses given)
   bool whole_conversion = false; // the gas particle becomes the star (the last generation)
   double probability = 0;        // p of SH03 eq. (39), before clipping to 1
+  bool clipped = false;          // p > 1: the step formed less than the integrated law (dt too long,
+                                 // see star_formation_max_dt)
   double expected_mass = 0;      // m_gas [1 - exp(-c_* dt / t_dyn)]: the integrated law over the step
 };
 
@@ -102,5 +104,11 @@ struct SpawnDecision {
 // particle is left lighter than half a star). `u` is the particle's counter_uniform draw.
 SpawnDecision star_formation_decision(double m_gas, double m_gas_initial, double dt, double t_dyn,
                                       const StarFormationParams& p, double u);
+
+// The longest step for which p <= 1, i.e. the expected mass formed is the integrated law exactly:
+// dt_max = -(t_dyn / c_*) ln(1 - m_* / m_gas) (infinite for a whole conversion). With N_g = 2 it
+// is 6.9 t_dyn for c_* = 0.1; with many generations it is short (N_g = 64: 0.16 t_dyn), and the
+// integrator should bound the step of star-forming gas by it.
+double star_formation_max_dt(double m_gas, double m_gas_initial, double t_dyn, const StarFormationParams& p);
 
 }  // namespace isph::physics
