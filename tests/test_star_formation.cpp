@@ -76,45 +76,44 @@ TEST(StarFormation, DynamicalTimeHandValue) {
 }
 
 TEST(StarFormation, CriteriaTruthTable) {
-  StarFormationParams p;  // n_H > 0.1, overdensity > 55.7, t_cool < t_dyn
-  const double rho_mean = 1e-27;
+  StarFormationParams p;  // n_H > 0.1, overdensity > 55.7, t_cool < t_dyn or T < 3e4 K
   int eligible_count = 0;
-  for (int bits = 0; bits < 16; ++bits) {
-    const bool conv = bits & 1, dense = bits & 2, over = bits & 4, cool = bits & 8;
+  for (int bits = 0; bits < 32; ++bits) {
+    const bool conv = bits & 1, dense = bits & 2, over = bits & 4, fast = bits & 8, cold = bits & 16;
     StarFormationGas g;
     g.density_cgs = rho_of_nH(dense ? 1.0 : 0.01);
     g.div_v = conv ? -1.0 : 1.0;
     g.comoving = true;
     // overdense: rho / rho_mean = 100 > 55.7, else 30 < 55.7
     g.mean_baryon_density_cgs = g.density_cgs / (over ? 100.0 : 30.0);
-    (void)rho_mean;
     const double tdyn = 1.0 / std::sqrt(4 * M_PI * cgs::G * g.density_cgs);
-    g.t_cool_s = cool ? 0.5 * tdyn : 2.0 * tdyn;
-    g.temperature_K = 1e4;
+    g.t_cool_s = fast ? 0.5 * tdyn : 2.0 * tdyn;
+    g.temperature_K = cold ? 1e4 : 1e5;
     const auto c = star_formation_criteria(g, p);
     EXPECT_EQ(c.convergent, conv) << bits;
     EXPECT_EQ(c.dense, dense) << bits;
     EXPECT_EQ(c.overdense, over) << bits;
-    EXPECT_EQ(c.cooling, cool) << bits;
-    EXPECT_TRUE(c.cold);
-    EXPECT_EQ(c.eligible(), conv && dense && over && cool) << bits;
+    EXPECT_EQ(c.fast_cooling, fast) << bits;
+    EXPECT_EQ(c.cold, cold) << bits;
+    EXPECT_EQ(c.eligible(), conv && dense && over && (fast || cold)) << bits;
     eligible_count += c.eligible();
   }
-  EXPECT_EQ(eligible_count, 1);
+  EXPECT_EQ(eligible_count, 3);
 
-  // Non-comoving runs ignore the overdensity; the optional temperature ceiling; the t_cool switch.
+  // Non-comoving runs ignore the overdensity; the ceiling's value; the thermal switch.
   StarFormationGas g;
   g.density_cgs = rho_of_nH(1.0);
   g.div_v = -1;
-  g.t_cool_s = 1e30;  // not cooling
+  g.t_cool_s = 1e30;  // not cooling (gas at the floor of a CIE table)
   g.temperature_K = 2e4;
   EXPECT_TRUE(star_formation_criteria(g, p).overdense);
+  EXPECT_TRUE(star_formation_criteria(g, p).eligible());  // cold: 2e4 < 3e4 K
+  p.temperature_max = 1.5e4;
+  EXPECT_FALSE(star_formation_criteria(g, p).eligible());
+  p.temperature_max = 0;  // t_cool < t_dyn only
+  g.temperature_K = 10;
   EXPECT_FALSE(star_formation_criteria(g, p).eligible());
   p.tcool_criterion = false;
-  EXPECT_TRUE(star_formation_criteria(g, p).eligible());
-  p.temperature_max = 1.5e4;
-  EXPECT_FALSE(star_formation_criteria(g, p).cold);
-  p.temperature_max = 3e4;
   EXPECT_TRUE(star_formation_criteria(g, p).eligible());
   // Exactly at the threshold is not above it; div v = 0 is not convergent.
   g.density_cgs = rho_of_nH(0.1) * (1 - 1e-12);
@@ -379,6 +378,8 @@ TEST(StarFormationConfig, DefaultsAndOverrides) {
   EXPECT_EQ(sf.generations, 3);
   EXPECT_DOUBLE_EQ(sf.density_threshold, 0.1);
   EXPECT_DOUBLE_EQ(sf.overdensity_threshold, 55.7);
+  EXPECT_DOUBLE_EQ(sf.temperature_max, 3e4);
+  EXPECT_TRUE(sf.tcool_criterion);
   const auto fb = FeedbackParams::from_config(c);
   EXPECT_TRUE(fb.enabled);
   EXPECT_DOUBLE_EQ(fb.snii_energy_erg, 1e51);

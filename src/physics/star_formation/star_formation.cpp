@@ -25,11 +25,10 @@ StarFormationParams StarFormationParams::from_config(const Config& cfg) {
   // The schema checks each range; these are the cases a range cannot express.
   if (!(p.efficiency > 0 && p.efficiency <= 1))
     cfg.fail("star_formation.efficiency", "c_* must lie in (0, 1]");
-  if (p.enabled && p.density_threshold <= 0 && !p.tcool_criterion && p.temperature_max <= 0 &&
-      p.overdensity_threshold <= 0)
+  if (p.enabled && p.density_threshold <= 0 && !p.tcool_criterion && p.overdensity_threshold <= 0)
     cfg.fail("star_formation.density_threshold",
-             "with no density threshold, no overdensity threshold, no t_cool criterion and no temperature "
-             "ceiling every convergent gas particle would form stars; set at least one");
+             "with no density threshold, no overdensity threshold and no thermal criterion every convergent "
+             "gas particle would form stars; set at least one");
   return p;
 }
 
@@ -60,8 +59,9 @@ StarFormationCriteria star_formation_criteria(const StarFormationGas& g, const S
     c.overdense = true;  // KWH: the overdensity criterion only guards against forming stars in
                          // the dense unvirialised IGM at high redshift
   }
-  c.cooling = !p.tcool_criterion || g.t_cool_s < c.t_dyn_s;
-  c.cold = p.temperature_max <= 0 || g.temperature_K < p.temperature_max;
+  c.fast_cooling = g.t_cool_s < c.t_dyn_s;
+  c.cold = p.temperature_max > 0 && g.temperature_K < p.temperature_max;
+  c.cooling = !p.tcool_criterion || c.fast_cooling || c.cold;
   return c;
 }
 

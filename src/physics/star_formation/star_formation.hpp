@@ -3,7 +3,8 @@
 // Piffaretti & Valdarnini 2008; those follow Katz, Weinberg & Hernquist 1996, "KWH"):
 //   - eligibility (KWH Sect. 2.4): convergent flow (div v < 0, physical), physical hydrogen
 //     density above n_H,th, overdensity rho / rho_b,mean above a threshold in comoving runs, and
-//     cooling faster than collapse (t_cool < t_dyn), optionally a temperature ceiling;
+//     cooling gas: t_cool < t_dyn, or colder than T_max = 3e4 K (KWH, as in TREESPH's descendant
+//     Gasoline: gas near the 1e4 K floor has t_cool -> infinity but is the gas that forms stars);
 //   - rate: dm_*/dt = c_* m_gas / t_dyn, t_dyn = 1 / sqrt(4 pi G rho) (KWH eq. 3 with t_g = t_dyn,
 //     since t_cool < t_dyn on eligible gas);
 //   - stochastic realisation (Springel & Hernquist 2003, eq. 39): in a step dt a particle spawns a
@@ -35,8 +36,11 @@ inline void add_star_formation_keys(Schema& s) {
       0.0, {}, false);
   add("overdensity_threshold", T::Float, 55.7,
       "comoving runs only: rho_gas / (mean baryon density) above which gas may form stars (KWH 1996: 55.7)", 0.0, {}, false);
-  add("tcool_criterion", T::Bool, true, "require t_cool < t_dyn (KWH 1996)");
-  add("temperature_max", T::Float, 0.0, "temperature ceiling for star formation [K] (0: none)", 0.0, {}, false);
+  add("tcool_criterion", T::Bool, true,
+      "require cooling gas: t_cool < t_dyn, or T below temperature_max (KWH 1996); false: no thermal criterion");
+  add("temperature_max", T::Float, 3e4,
+      "gas colder than this [K] counts as cooling even where t_cool >= t_dyn (KWH / TREESPH: 3e4 K; gas at the "
+      "1e4 K floor of CIE tables barely cools); 0: only t_cool < t_dyn", 0.0, {}, false);
   add("generations", T::Int, int64_t{2},
       "N_g: a gas particle spawns stars of m_gas,initial / N_g; the last one converts the rest", 1.0, 64.0);
   add("seed", T::Int, int64_t{20061}, "seed of the star formation random numbers", 0.0, {}, false);
@@ -47,8 +51,8 @@ struct StarFormationParams {
   double efficiency = 0.1;               // c_*
   double density_threshold = 0.1;        // n_H [cm^-3], physical
   double overdensity_threshold = 55.7;   // rho / rho_b,mean (comoving runs)
-  bool tcool_criterion = true;           // t_cool < t_dyn
-  double temperature_max = 0.0;          // K, 0: no ceiling
+  bool tcool_criterion = true;           // t_cool < t_dyn or T < temperature_max
+  double temperature_max = 3e4;          // K, 0: t_cool < t_dyn only
   int generations = 2;                   // N_g
   uint64_t seed = 20061;
   double hydrogen_fraction = 0.76;       // X of n_H = X rho / m_p (eos::kHydrogenFraction)
@@ -69,17 +73,19 @@ double mean_baryon_density_cgs(double omega_b, double hubble, double a);
 struct StarFormationGas {
   double density_cgs = 0;             // physical rho [g cm^-3]
   double div_v = 0;                   // physical div v (any unit: only its sign is used)
-  double temperature_K = 0;           // for the optional ceiling
+  double temperature_K = 0;           // for the "cold" alternative to fast cooling
   double t_cool_s = 0;                // cooling time from the cooling module (+inf: not cooling)
   bool comoving = false;              // apply the overdensity criterion
   double mean_baryon_density_cgs = 0; // rho_b,mean at the particle's time (comoving runs)
 };
 
-// Each criterion separately (for diagnostics and tests) and their conjunction.
+// Each criterion separately (for diagnostics and tests) and their conjunction. `cooling` is the
+// thermal criterion: fast_cooling (t_cool < t_dyn) or cold (T < T_max), or true when
+// tcool_criterion is off.
 struct StarFormationCriteria {
-  bool convergent = false, dense = false, overdense = false, cooling = false, cold = false;
+  bool convergent = false, dense = false, overdense = false, fast_cooling = false, cold = false, cooling = false;
   double t_dyn_s = 0;
-  bool eligible() const { return convergent && dense && overdense && cooling && cold; }
+  bool eligible() const { return convergent && dense && overdense && cooling; }
 };
 StarFormationCriteria star_formation_criteria(const StarFormationGas& g, const StarFormationParams& p);
 
