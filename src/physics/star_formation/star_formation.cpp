@@ -22,9 +22,7 @@ StarFormationParams StarFormationParams::from_config(const Config& cfg) {
   p.generations = static_cast<int>(cfg.get_int("star_formation.generations"));
   p.seed = static_cast<uint64_t>(cfg.get_int("star_formation.seed"));
   p.hydrogen_fraction = eos::kHydrogenFraction;
-  // The schema checks each range; these are the cases a range cannot express.
-  if (!(p.efficiency > 0 && p.efficiency <= 1))
-    cfg.fail("star_formation.efficiency", "c_* must lie in (0, 1]");
+  // The schema checks each range; this is the case a range cannot express.
   if (p.enabled && p.density_threshold <= 0 && !p.tcool_criterion && p.overdensity_threshold <= 0)
     cfg.fail("star_formation.density_threshold",
              "with no density threshold, no overdensity threshold and no thermal criterion every convergent "

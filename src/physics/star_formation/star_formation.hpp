@@ -106,8 +106,9 @@ struct SpawnDecision {
 
 // Stochastic star formation over one step of an ELIGIBLE particle (SH03 eq. 39). dt and t_dyn in
 // the same unit, masses in one unit. The star mass is m_gas,initial / N_g, or the whole particle
-// when less than 1.5 of that would remain (the last generation converts the rest, so no gas
-// particle is left lighter than half a star). `u` is the particle's counter_uniform draw.
+// when m_gas < 1.5 m_gas,initial / N_g (one more nominal star would leave less than half a star:
+// the last generation converts the rest). `u` is the particle's counter_uniform draw (stream 0
+// for this decision; other streams are free for other random choices of the same particle).
 SpawnDecision star_formation_decision(double m_gas, double m_gas_initial, double dt, double t_dyn,
                                       const StarFormationParams& p, double u);
 
