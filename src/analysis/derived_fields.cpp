@@ -168,7 +168,7 @@ double s500_keV_cm2(const Dataset& d, double m500, double f_b) {
   return s_delta_keV_cm2(m500, 500, d.hubble, f_b, hubble_e(d));
 }
 
-std::vector<double> cooling_rate(const Dataset& d, const CoolingFunction& c, const GasModel& g) {
+std::vector<double> cooling_rate(const Dataset& d, const physics::CoolingFunction& c, const GasModel& g) {
   const auto T = temperature(d, g);
   require_rho(d, "the cooling rate");
   const bool metals = !d.metallicity.empty();
@@ -183,9 +183,9 @@ std::vector<double> cooling_rate(const Dataset& d, const CoolingFunction& c, con
   }
   return G;
 }
-std::vector<double> cooling_rate(const Dataset& d, const CoolingFunction& c) { return cooling_rate(d, c, d.gas); }
+std::vector<double> cooling_rate(const Dataset& d, const physics::CoolingFunction& c) { return cooling_rate(d, c, d.gas); }
 
-std::vector<double> cooling_time(const Dataset& d, const CoolingFunction& c, const GasModel& g) {
+std::vector<double> cooling_time(const Dataset& d, const physics::CoolingFunction& c, const GasModel& g) {
   const auto G = cooling_rate(d, c, g);
   const auto T = temperature(d, g);
   const double rc = rho_to_cgs() / cgs::m_p;
@@ -197,6 +197,6 @@ std::vector<double> cooling_time(const Dataset& d, const CoolingFunction& c, con
   }
   return t;
 }
-std::vector<double> cooling_time(const Dataset& d, const CoolingFunction& c) { return cooling_time(d, c, d.gas); }
+std::vector<double> cooling_time(const Dataset& d, const physics::CoolingFunction& c) { return cooling_time(d, c, d.gas); }
 
 }  // namespace isph::analysis

@@ -12,7 +12,7 @@
 //   n_t = rho / m_p (X + (1 - X) / 4) (ion density), in cm^-3.
 //   S   = k_B T / n_e^(2/3) in keV cm^2 (the paper's entropy, Sect. 4.1 before eq. 39).
 //   Gamma_c = n_e n_t Lambda_norm(T, Z), n_e scaled by the table's ionisation fraction at T
-//         (cooling.hpp), erg cm^-3 s^-1; t_cool = (3/2) (n_e + n_t) k_B T / Gamma_c in s (+inf
+//         (physics/cooling/cooling_function.hpp), erg cm^-3 s^-1; t_cool = (3/2) (n_e + n_t) k_B T / Gamma_c in s (+inf
 //         where Gamma_c = 0). Metallicity from the Dataset where present, primordial otherwise.
 //   div v, curl v: hydro::compute_gradients (GradientScheme::Integral, the simulation's ISPH
 //         estimator) on symmetric lists within zeta h; gradients of the PECULIAR velocity (the
@@ -21,7 +21,7 @@
 // give isph::Error naming the field and the particle.
 #include <vector>
 
-#include "analysis/cooling.hpp"
+#include "physics/cooling/cooling_function.hpp"
 #include "analysis/dataset.hpp"
 #include "hydro/params.hpp"
 
@@ -58,9 +58,9 @@ double s_delta_first_principles(double m_delta_msun, double delta, double h, dou
 // Eq. (39) for a Dataset (its h, E(z), f_b = Omega_b / Omega_m; f_b override when > 0).
 double s500_keV_cm2(const Dataset& d, double m500_msun, double f_b = 0);
 
-std::vector<double> cooling_rate(const Dataset& d, const CoolingFunction& c, const GasModel& g);
-std::vector<double> cooling_rate(const Dataset& d, const CoolingFunction& c);  // with d.gas  // erg cm^-3 s^-1
-std::vector<double> cooling_time(const Dataset& d, const CoolingFunction& c, const GasModel& g);
-std::vector<double> cooling_time(const Dataset& d, const CoolingFunction& c);  // with d.gas  // s
+std::vector<double> cooling_rate(const Dataset& d, const physics::CoolingFunction& c, const GasModel& g);
+std::vector<double> cooling_rate(const Dataset& d, const physics::CoolingFunction& c);  // with d.gas  // erg cm^-3 s^-1
+std::vector<double> cooling_time(const Dataset& d, const physics::CoolingFunction& c, const GasModel& g);
+std::vector<double> cooling_time(const Dataset& d, const physics::CoolingFunction& c);  // with d.gas  // s
 
 }  // namespace isph::analysis

@@ -15,7 +15,7 @@
 
 #include "analysis/pipeline.hpp"
 #include "analysis/cluster.hpp"
-#include "analysis/cooling.hpp"
+#include "physics/cooling/cooling_function.hpp"
 #include "analysis/dataset.hpp"
 #include "analysis/derived_fields.hpp"
 #include "analysis/filters/filters.hpp"
@@ -640,8 +640,8 @@ void write_profiles(Ctx& c, const Options& o, const std::string& out, const an::
   auto prov = c.prov;
   if (!c.d.dimensionless) {
     try {
-      const std::string dir = an::cooling_tables_dir(c.cooling_tables);
-      const an::CoolingFunction cf(dir);
+      const std::string dir = isph::physics::cooling_tables_dir(c.cooling_tables);
+      const isph::physics::CoolingFunction cf(dir);
       cool = an::cooling_rate(c.d, cf);
       // erg cm^-3 s^-1 -> Msun (km/s)^2 kpc^-3 per (kpc / (km/s))
       const auto& u = c.d.units;
@@ -714,8 +714,8 @@ void write_power_ratios(Ctx& c, const Options& o, const std::string& out) {
     // Sigma_X from n_e n_t Lambda(T, Z) (Sutherland & Dopita tables), Sect. 3.
     std::string dir;
     try {
-      dir = an::cooling_tables_dir(c.cooling_tables);
-      const an::CoolingFunction cf(dir);
+      dir = isph::physics::cooling_tables_dir(c.cooling_tables);
+      const isph::physics::CoolingFunction cf(dir);
       emission = an::xray_emission(c.d, cf);
     } catch (const isph::Error& e) {
       throw Error(std::string("power ratios need the Sutherland & Dopita cooling tables") +

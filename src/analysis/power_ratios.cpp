@@ -120,7 +120,7 @@ PowerRatios power_ratios(const Particles& p, const PowerRatioParams& prm) {
   return R;
 }
 
-std::vector<double> xray_emission(const Dataset& d, const CoolingFunction& cf) {
+std::vector<double> xray_emission(const Dataset& d, const physics::CoolingFunction& cf) {
   std::vector<double> L = cooling_rate(d, cf);  // Gamma_c = n_e n_t Lambda(T, Z), erg cm^-3 s^-1
   const auto& P = d.particles;
   for (std::size_t j = 0; j < L.size(); ++j) L[j] *= P.mass[j] / P.gas.rho[j];  // x V_j

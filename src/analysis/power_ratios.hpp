@@ -3,7 +3,7 @@
 // 2019 Sect. 3), the cluster dynamical-state indicator Pi_3 = log10(P_3 / P_0).
 //
 // Surface brightness. Sigma_X(X, Y) is the projection of the emissivity n_e n_t Lambda(T, Z)
-// (Sutherland & Dopita 1993 CIE tables, analysis/cooling.hpp, the same Gamma_c as the profiles'
+// (Sutherland & Dopita 1993 CIE tables, physics/cooling/cooling_function.hpp, the same Gamma_c as the profiles'
 // cooling rate). A gas particle j emits L_j = Gamma_c,j V_j, V_j = m_j / rho_j, so in the plane
 // orthogonal to a line of sight Sigma_X = sum_j L_j delta^2(X - X_j): the moment integrals
 // over the aperture become sums over the particles inside it (xray_emission() gives the L_j).
@@ -32,7 +32,7 @@
 #include <span>
 #include <vector>
 
-#include "analysis/cooling.hpp"
+#include "physics/cooling/cooling_function.hpp"
 #include "core/particles.hpp"
 #include "core/vec3.hpp"
 
@@ -88,6 +88,6 @@ PowerRatios power_ratios(const Particles& p, const PowerRatioParams& prm);
 // X-ray luminosity of each gas particle, L_j = Gamma_c,j m_j / rho_j with Gamma_c = n_e n_t
 // Lambda(T, Z) of the Sutherland & Dopita tables (derived_fields.hpp: cooling_rate), in
 // erg s^-1 per (code volume / cm^3): only ratios matter. Physical-unit datasets only.
-std::vector<double> xray_emission(const Dataset& d, const CoolingFunction& cf);
+std::vector<double> xray_emission(const Dataset& d, const physics::CoolingFunction& cf);
 
 }  // namespace isph::analysis

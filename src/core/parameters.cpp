@@ -156,6 +156,22 @@ Schema build() {
   s.add(ranged(def("gravity.asmth", T::Float, 1.25, "TreePM split r_s = asmth L / pm_grid"), 0.0, 10.0, true));
   s.add(ranged(def("gravity.rcut", T::Float, 4.5, "TreePM short-range cutoff in units of r_s"), 0.0, 20.0, true));
   s.add(ranged(def("gravity.timestep_eta", T::Float, 0.025, "dt <= sqrt(2 eta eps / |a|)"), 0.0, 10.0, true));
+  // [cooling] (radiative cooling, Q_R of eq. 21, Sect. 2.4; src/physics/cooling)
+  s.add(def("cooling.enabled", T::Bool, false, "radiative cooling from the Sutherland & Dopita (1993) CIE tables (no UV background)"));
+  s.add(def("cooling.tables", T::String, std::string(""),
+            "directory of the Sutherland & Dopita tables (mzero.cie, m-30.cie .. m+05.cie); \"\": $ISPH_COOLING_DIR"));
+  s.add(ranged(def("cooling.temperature_floor", T::Float, 1e4, "temperature floor in K: no radiative cooling at or below it"),
+               0.0, {}, true));
+  s.add(ranged(def("cooling.hydrogen_fraction", T::Float, 0.76, "hydrogen mass fraction X (n_H = X rho / m_p, mu(T))"), 0.0,
+               1.0, true));
+  s.add(ranged(def("cooling.solar_metallicity", T::Float, 0.02, "Z_sun of the tables' [Fe/H] = log10(Z / Z_sun)"), 0.0, 1.0,
+               true));
+  s.add(ranged(def("cooling.metallicity", T::Float, 0.0,
+                   "gas metal mass fraction Z where the ICs have no Metallicity dataset (Lambda clamped above Z_sun 10^0.5)"),
+               0.0, 1.0));
+  s.add(ranged(def("cooling.max_relative_change", T::Float, 0.05,
+                   "largest relative change of u per sub-step of the implicit cooling solver"),
+               0.0, 0.5, true));
   return s;
 }
 

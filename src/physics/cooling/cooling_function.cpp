@@ -1,4 +1,4 @@
-#include "analysis/cooling.hpp"
+#include "physics/cooling/cooling_function.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 
 #include "core/error.hpp"
 
-namespace isph::analysis {
+namespace isph::physics {
 namespace {
 
 // Index k with x[k] <= v < x[k+1] (clamped to [0, n-2]).
@@ -59,30 +59,39 @@ CieTable read_cie_table(const std::string& path, double fe_h) {
     t.log_lambda_net.push_back(v[4]);
     t.log_lambda_norm.push_back(v[5]);
     t.log_taucool.push_back(v[7]);
+    if (!(v[1] >= 0 && v[2] > 0 && v[3] > 0))
+      throw InputError(path, "line " + std::to_string(lineno), "number densities ne, nH, nt must be ne >= 0, nH > 0, nt > 0");
+    t.ne_nh.push_back(v[1] / v[2]);
   }
   if (!header) throw InputError(path, "", "no 'log(T)' header line: not a Sutherland & Dopita .cie table");
   if (t.log_t.size() < 2) throw InputError(path, "", "fewer than 2 table rows");
   return t;
 }
 
+double CieTable::log_lambda_norm_at(double lt) const {
+  if (lt <= log_t.front()) return log_lambda_norm.front();
+  if (lt >= log_t.back()) return log_lambda_norm.back() + 0.5 * (lt - log_t.back());
+  return interp(log_t, log_lambda_norm, lt);
+}
+
 double CieTable::lambda_norm(double T) const {
   if (!(T > 0)) return 0.0;
   const double lt = std::log10(T);
   if (lt < 4.0) return 0.0;  // no CIE cooling below 10^4 K
-  if (lt <= log_t.front()) return std::pow(10.0, log_lambda_norm.front());
-  if (lt >= log_t.back()) return std::pow(10.0, log_lambda_norm.back() + 0.5 * (lt - log_t.back()));
-  return std::pow(10.0, interp(log_t, log_lambda_norm, lt));
+  return std::pow(10.0, log_lambda_norm_at(lt));
 }
 
 double CieTable::ne_over_nh(double T) const {
   const double lt = std::clamp(std::log10(std::max(T, 1e-300)), log_t.front(), log_t.back());
-  std::vector<double> r(ne.size());
-  for (std::size_t i = 0; i < r.size(); ++i) r[i] = ne[i] / nh[i];
-  return interp(log_t, r, lt);
+  return interp(log_t, ne_nh, lt);
 }
 
 CoolingFunction::CoolingFunction(const std::string& dir, double z_solar) : z_solar_(z_solar) {
   namespace fs = std::filesystem;
+  if (!(z_solar > 0 && z_solar < 1))
+    throw Error("cooling tables: the solar metallicity must lie in (0, 1), got " + std::to_string(z_solar));
+  if (!fs::is_directory(dir))
+    throw InputError(dir, "", "cooling-table directory does not exist (Sutherland & Dopita 1993 CIE tables)");
   const std::string zero = (fs::path(dir) / "mzero.cie").string();
   if (!fs::exists(zero))
     throw InputError(zero, "", "missing primordial cooling table (Sutherland & Dopita 1993 mzero.cie)");
@@ -96,25 +105,55 @@ CoolingFunction::CoolingFunction(const std::string& dir, double z_solar) : z_sol
   }
 }
 
-double CoolingFunction::lambda_norm(double T, double Z) const {
-  if (!(Z > 0) || metal_.empty()) return zero_.lambda_norm(T);
+MetalWeights CoolingFunction::metal_weights(double Z) const {
+  if (std::isnan(Z) || Z < 0)
+    throw Error("cooling: metallicity Z = " + std::to_string(Z) +
+                " is not a mass fraction (negative or NaN); the cooling function needs 0 <= Z");
+  MetalWeights mw;
+  if (Z == 0 || metal_.empty()) return mw;  // primordial
   const double feh = std::log10(Z / z_solar_);
-  const CieTable& lo = metal_.front();
-  if (feh <= lo.fe_h) {  // linear in Z between primordial and the most metal-poor table
-    const double w = Z / (z_solar_ * std::pow(10.0, lo.fe_h));
-    return (1 - w) * zero_.lambda_norm(T) + w * lo.lambda_norm(T);
+  if (feh <= metal_.front().fe_h) {  // linear in Z between primordial and the most metal-poor table
+    mw.mode = MetalWeights::Mode::LinearInZ;
+    mw.w = Z / (z_solar_ * std::pow(10.0, metal_.front().fe_h));
+    return mw;
   }
-  if (feh >= metal_.back().fe_h) return metal_.back().lambda_norm(T);
+  if (feh >= metal_.back().fe_h) {
+    mw.mode = MetalWeights::Mode::Top;
+    mw.k = metal_.size() - 1;
+    return mw;
+  }
   std::size_t k = 0;
   while (k + 2 < metal_.size() && metal_[k + 1].fe_h <= feh) ++k;
-  const double l0 = metal_[k].lambda_norm(T), l1 = metal_[k + 1].lambda_norm(T);
-  if (!(l0 > 0) || !(l1 > 0)) return 0.0;
-  const double t = (feh - metal_[k].fe_h) / (metal_[k + 1].fe_h - metal_[k].fe_h);
-  return std::pow(10.0, (1 - t) * std::log10(l0) + t * std::log10(l1));
+  mw.mode = MetalWeights::Mode::LogBetween;
+  mw.k = k;
+  mw.w = (feh - metal_[k].fe_h) / (metal_[k + 1].fe_h - metal_[k].fe_h);
+  return mw;
 }
 
+double CoolingFunction::lambda_norm(double T, const MetalWeights& mw) const {
+  if (!(T > 0)) return 0.0;
+  const double lt = std::log10(T);
+  if (lt < 4.0) return 0.0;  // no CIE cooling below 10^4 K
+  switch (mw.mode) {
+    case MetalWeights::Mode::Primordial: return std::pow(10.0, zero_.log_lambda_norm_at(lt));
+    case MetalWeights::Mode::Top: return std::pow(10.0, metal_[mw.k].log_lambda_norm_at(lt));
+    case MetalWeights::Mode::LinearInZ:
+      return (1 - mw.w) * std::pow(10.0, zero_.log_lambda_norm_at(lt)) + mw.w * std::pow(10.0, metal_[0].log_lambda_norm_at(lt));
+    case MetalWeights::Mode::LogBetween:
+      return std::pow(10.0, (1 - mw.w) * metal_[mw.k].log_lambda_norm_at(lt) + mw.w * metal_[mw.k + 1].log_lambda_norm_at(lt));
+  }
+  return 0.0;
+}
+
+bool CoolingFunction::within_table(double Z) const {
+  if (std::isnan(Z) || Z < 0) return false;
+  return Z <= z_max() * (1 + 1e-12);
+}
+
+double CoolingFunction::z_max() const { return metal_.empty() ? 0.0 : z_solar_ * std::pow(10.0, metal_.back().fe_h); }
+
 double CoolingFunction::electron_fraction(double T) const {
-  return zero_.ne_over_nh(T) / zero_.ne_over_nh(std::pow(10.0, zero_.log_t.back()));
+  return zero_.ne_over_nh(T) / zero_.ne_nh.back();
 }
 
 std::string cooling_tables_dir(const std::string& given) {
@@ -124,4 +163,4 @@ std::string cooling_tables_dir(const std::string& given) {
               "Sutherland & Dopita (1993) CIE tables (e.g. shared/data/cooling/sutherland-dopita-1993)");
 }
 
-}  // namespace isph::analysis
+}  // namespace isph::physics

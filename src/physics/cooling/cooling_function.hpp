@@ -13,12 +13,21 @@
 // table is held at its first row between 10^4 and 10^4.1 K. Above 10^8.5 K: free-free,
 // Lambda ∝ T^(1/2) from the last row (the README's advice).
 // Metallicity: [Fe/H] = log10(Z / Z_sun) (Z mass fraction, Z_sun = 0.02 by default). Tables at
-// [Fe/H] = -3, -2, -1.5, -1, -0.5, 0, +0.5: log Lambda interpolated linearly in [Fe/H]; clamped
-// at +0.5; between Z = 0 (mzero) and [Fe/H] = -3 linear in Z of Lambda.
+// [Fe/H] = -3, -2, -1.5, -1, -0.5, 0, +0.5: log Lambda interpolated linearly in [Fe/H]; between
+// Z = 0 (mzero) and [Fe/H] = -3 linear in Z of Lambda. Z < 0 or NaN is an isph::Error naming the
+// value. Above the top table (Z > z_max() = Z_sun 10^0.5, the m+05 file) Lambda is CLAMPED to the
+// top table; within_table(Z) says whether Z needs the clamp, so the engine can count and log the
+// clamped particles and the ICs reader can refuse such Z (policy: ICs above z_max() are an error,
+// metallicity grown above it during a run is clamped and counted).
+// Ionisation: the primordial table's n_e / n_e(fully ionised) (electron_fraction). The H/He
+// composition is the code's X, not the tables' (their He/H differs from table to table), so the
+// electron and ion abundances per hydrogen nucleus are (cooling.hpp)
+//   x_e = n_e / n_H = (1 + (1 - X) / (2 X)) electron_fraction(T),  y_t = n_t / n_H = 1 + (1 - X) / (4 X).
+#include <cstddef>
 #include <string>
 #include <vector>
 
-namespace isph::analysis {
+namespace isph::physics {
 
 struct CieTable {
   std::string file;
@@ -26,8 +35,11 @@ struct CieTable {
   std::vector<double> log_t;       // ascending
   std::vector<double> ne, nh, nt;  // table number densities (cm^-3)
   std::vector<double> log_lambda_net, log_lambda_norm, log_taucool;
-  // Lambda_norm(T) (erg cm^3 s^-1) with the conventions above.
+  std::vector<double> ne_nh;       // ne / nH per row
+  // Lambda_norm(T) (erg cm^3 s^-1) with the conventions above (0 below 10^4 K).
   double lambda_norm(double T) const;
+  // log10 Lambda_norm at lt = log10 T >= 4 (held at the first row below it, free-free above the last).
+  double log_lambda_norm_at(double lt) const;
   // The table's electron-to-hydrogen ratio at T (clamped to the table range).
   double ne_over_nh(double T) const;
 };
@@ -35,12 +47,27 @@ struct CieTable {
 // Reads one .cie file; throws isph::InputError (file, row, reason) on malformed rows.
 CieTable read_cie_table(const std::string& path, double fe_h);
 
+// How Lambda(T, Z) combines the tables for one Z: computed once per particle update
+// (CoolingFunction::metal_weights) so that every Lambda evaluation of an implicit solve reuses it.
+struct MetalWeights {
+  enum class Mode { Primordial, LinearInZ, LogBetween, Top } mode = Mode::Primordial;
+  std::size_t k = 0;  // LogBetween: tables k and k + 1; LinearInZ: mzero and table 0
+  double w = 0;       // weight of the upper table
+};
+
 class CoolingFunction {
  public:
   // Reads mzero.cie and every m*.cie present in `dir` (mzero.cie is required).
   explicit CoolingFunction(const std::string& dir, double z_solar = 0.02);
   // Lambda_norm(T, Z) in erg cm^3 s^-1 (Z: metal mass fraction; 0 = primordial).
-  double lambda_norm(double T, double Z = 0) const;
+  // Throws isph::Error for Z < 0 or NaN (naming the value); clamps above z_max().
+  double lambda_norm(double T, double Z = 0) const { return lambda_norm(T, metal_weights(Z)); }
+  double lambda_norm(double T, const MetalWeights& mw) const;
+  MetalWeights metal_weights(double Z) const;
+  // Z inside the tables: 0 <= Z <= z_max() (Z = 0 only when no metal table was found).
+  bool within_table(double Z) const;
+  // The top table's metallicity, Z_sun 10^0.5 with all tables present (0 with mzero alone).
+  double z_max() const;
   // Ionisation: n_e / n_e(fully ionised) from the primordial table (1 above ~10^5 K).
   double electron_fraction(double T) const;
   const CieTable& primordial() const { return zero_; }
@@ -57,4 +84,4 @@ class CoolingFunction {
 // throws isph::Error saying how to give one when neither is set.
 std::string cooling_tables_dir(const std::string& given = {});
 
-}  // namespace isph::analysis
+}  // namespace isph::physics
