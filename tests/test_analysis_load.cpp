@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "analysis/cluster.hpp"
-#include "analysis/cooling.hpp"
+#include "physics/cooling/cooling_function.hpp"
 #include "analysis/dataset.hpp"
 #include "analysis/derived_fields.hpp"
 #include "analysis/shocks.hpp"
@@ -27,6 +27,7 @@
 
 using namespace isph;
 using namespace isph::analysis;
+using namespace isph::physics;
 namespace fs = std::filesystem;
 
 namespace {
