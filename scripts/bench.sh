@@ -8,3 +8,8 @@ for b in bench_tree bench_hydro bench_analysis_spectrum bench_filters; do
   [ -x "$BUILD/bench/$b" ] && { echo "== $b"; "$BUILD/bench/$b" --benchmark_min_time=0.2 || true; }
 done
 [ -x "$BUILD/bench/bench_gravity" ] && { echo "== bench_gravity (tree on a Plummer sphere, TreePM on a periodic random set)"; "$BUILD/bench/bench_gravity" 100000 2; }
+if [ -x "$BUILD/bench/bench_cooling" ]; then
+  echo "== bench_cooling (radiative cooling: one particle update, hot ICM and dense cold gas)"
+  ISPH_COOLING_DIR=${ISPH_COOLING_DIR:-$(dirname "$0")/../../shared/data/cooling/sutherland-dopita-1993} \
+    "$BUILD/bench/bench_cooling" --benchmark_min_time=0.2 || true
+fi
