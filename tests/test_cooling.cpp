@@ -288,6 +288,31 @@ TEST(Cooling, HeatingAndCoolingEquilibrium) {
   std::printf("heating: T_eq = %.4e K, transient max |T/T_ref - 1| = %.2e\n", T_eq, worst);
 }
 
+// Heating-dominated: du_ext = 20 Gamma_c/rho at 10^6 K (shock or compression heating); the gas
+// heats past 10^7 K. Against the reference for steps of 0.03 .. 3 u0 / du_ext.
+TEST(Cooling, HeatingDominated) {
+  const Cooling cool(params(), kUnits, 5.0 / 3.0);
+  const double t_unit = kUnits.time_s(), u_unit = kUnits.specific_energy_cgs(), rho_unit = kUnits.density_g_cm3();
+  const Reference ref = make_reference(1e-1, 0.3);
+  const double T0 = 1e6, heat = 20 * ref.cool(T0), t_heat = ref.u_of_T(T0) / heat;  // s
+  const History H = reference_run(ref, T0, heat, 10 * t_heat);
+  const double rho = ref.rho() / rho_unit, Z = 0.3 * 0.02, du_ext = heat * t_unit / u_unit;
+  for (double f : {0.03, 0.3, 3.0}) {
+    double u = cool.u_from_temperature(T0), t = 0, worst = 0, rad = 0;
+    int sub = 0, calls = 0;
+    while (t < 9 * t_heat * (1 - 1e-9)) {
+      const auto s = cool.integrate(rho, u, Z, du_ext, f * t_heat / t_unit);
+      u = s.u, rad += s.radiated, sub += s.substeps, ++calls;
+      t += f * t_heat;
+      worst = std::max(worst, std::abs(cool.temperature(u) / H.at(t) - 1));
+    }
+    EXPECT_LT(worst, 1e-3) << "dt / t_heat " << f;
+    EXPECT_GT(rad, 0);
+    std::printf("heating-dominated: dt/t_heat %-5g sub-steps/call %.2f  T(9 t_heat) = %.3e K  max |T/T_ref - 1| %.2e\n",
+                f, double(sub) / calls, cool.temperature(u), worst);
+  }
+}
+
 // T(u) and back; mu between the ionised and neutral values; x_e of ionised gas; du/dt by hand.
 TEST(Cooling, TemperatureIonisationAndRate) {
   const Cooling cool(params(), kUnits, 5.0 / 3.0);

@@ -131,7 +131,8 @@ double Cooling::cooling_time(double rho, double u, double Z) const {
 // The step solver. du/dt = F(u) = du_ext - C(u), C = Gamma_c / rho >= 0, at fixed rho and Z: an
 // autonomous scalar ODE, so the exact solution is monotone and never crosses an equilibrium
 // F = 0. It is stiff where t_cool << dt (dense gas, the thermal-instability collapse near 10^5 K).
-// Choice: sub-steps h <= eps u / |F(u)| (eps = max_relative_change, default 0.05), each the
+// Choice: sub-steps h <= eps u / |F(u)| (eps = max_relative_change, default 0.05; where du_ext
+// dominates, h <= u / (2 |F|) with h C <= eps u), each the
 // trapezoidal rule u1 = u0 + h (F(u0) + F(u1)) / 2 (second order, so 1% accuracy with a few
 // hundred sub-steps for a whole 10^8 K -> floor collapse), solved by secant iteration restricted
 // to the interval the exact solution can reach (u0 .. the floor, or u0 .. u0 + h du_ext when
@@ -165,7 +166,12 @@ Cooling::Step Cooling::integrate(double rho, double u0, double Z, double du_ext,
       break;
     }
     const bool last_resort = n >= 10000;
-    double h = last_resort ? rem : std::min(rem, eps * std::abs(u) / std::abs(F0));
+    // Sub-step: relative change of u <= eps; or, where the external rate dominates, relative
+    // change <= 1/2 with the cooling removing <= eps u (the trapezoidal rule integrates the
+    // constant du_ext exactly; its error comes from the variation of C only).
+    const double C0 = du_ext - F0, au = std::abs(u), aF = std::abs(F0);
+    const double h_rel = eps * au / aF, h_ext = C0 > 0 ? std::min(0.5 * au / aF, eps * au / C0) : 0.5 * au / aF;
+    double h = last_resort ? rem : std::min(rem, std::max(h_rel, h_ext));
     if (!(h > 0)) h = rem;
     if (t + h >= dt || dt - (t + h) < 1e-12 * dt) h = rem;
     // The interval the exact solution can reach over h: cooling down to the floor (further only
