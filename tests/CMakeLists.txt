@@ -32,6 +32,7 @@ isph_test(test_exact LIBS isph_core)
 isph_test(test_ics LIBS isph_ics)
 isph_test(test_tree LIBS isph_tree)
 isph_test(test_io LIBS isph_io)
+isph_test(test_particles LIBS isph_core)
 # yt 4.1.4 (Debian's /usr/bin/python3) loads a snapshot written by test_io's YtFixture test.
 add_test(NAME yt_write_snapshot COMMAND test_io --gtest_filter=YtFixture.WriteLattice)
 set_tests_properties(yt_write_snapshot PROPERTIES FIXTURES_SETUP yt_snapshot)

@@ -32,7 +32,10 @@ fs::path test_dir() {
 
 // Random values in every field of the registry (core/particle_fields.hpp), so that a field added
 // there is round-tripped here without touching this test; then the values the reader validates.
-Particles random_particles(std::array<std::size_t, kNumTypes> counts, Box box, uint32_t seed) {
+// Fields under a Header flag (the radiative gas fields) are filled only when `radiative` (the
+// snapshot must then be written with those flags on, see radiative_meta), else left 0.
+Particles random_particles(std::array<std::size_t, kNumTypes> counts, Box box, uint32_t seed,
+                           bool radiative = false) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> U(0, 1);
   Particles p;
@@ -42,6 +45,7 @@ Particles random_particles(std::array<std::size_t, kNumTypes> counts, Box box, u
   for (const ParticleField& f : particle_fields())
     dispatch_kind(f.kind, [&](auto t) {
       using T = decltype(t);
+      if (f.header_flag && !radiative) return;
       for (int c = 0; c < f.ncomp; ++c)
         for (auto& v : column_of<T>(f, p, c)) {
           if constexpr (std::is_floating_point_v<T>) v = U(rng) - 0.5;
@@ -58,6 +62,7 @@ Particles random_particles(std::array<std::size_t, kNumTypes> counts, Box box, u
     p.id[i] = (uint64_t{1} << 40) + 3 * i + 1;
     p.ti_end[i] = p.ti_begin[i] + static_cast<int64_t>(rng() >> 8);
   }
+  p.next_id = (uint64_t{1} << 40) + 3 * p.size() + 17;  // above every ID
   GasFields& g = p.gas;
   for (std::size_t i = 0; i < p.n_gas(); ++i) {
     for (auto* v : {&g.h, &g.rho, &g.omega, &g.entropy, &g.pressure, &g.sound_speed, &g.alpha}) (*v)[i] = 0.01 + U(rng);
@@ -74,6 +79,7 @@ Particles random_particles(std::array<std::size_t, kNumTypes> counts, Box box, u
 void expect_same_particles(const Particles& a, const Particles& b) {
   EXPECT_EQ(a.count, b.count);
   EXPECT_EQ(a.time, b.time);
+  EXPECT_EQ(a.next_id, b.next_id);
   for (int k = 0; k < 3; ++k) {
     EXPECT_EQ(a.box.length[k], b.box.length[k]);
     EXPECT_EQ(a.box.periodic[k], b.box.periodic[k]);
@@ -97,6 +103,13 @@ SnapshotMeta sample_meta() {
   m.t_begin = 0.0909;
   m.comoving = true;
   m.gamma = 1.4;
+  return m;
+}
+
+// sample_meta with every Header flag on: all radiative fields are written.
+SnapshotMeta radiative_meta() {
+  SnapshotMeta m = sample_meta();
+  m.flag_cooling = m.flag_sfr = m.flag_metals = m.flag_feedback = true;
   return m;
 }
 
@@ -182,8 +195,8 @@ TEST(Snapshot, RoundTripAllTypesRectangularBoxBitExact) {
   Box box;
   box.length = {2.0, 1.0, 0.5};
   box.periodic = {true, false, true};
-  const Particles p = random_particles({50, 40, 10, 0, 7, 0}, box, 42);
-  const SnapshotMeta m = sample_meta();
+  const Particles p = random_particles({50, 40, 10, 0, 7, 0}, box, 42, /*radiative=*/true);
+  const SnapshotMeta m = radiative_meta();
   const std::string path = (test_dir() / "rt.hdf5").string();
   write_snapshot(path, p, m);
 
@@ -209,6 +222,7 @@ TEST(Snapshot, RoundTripAllTypesRectangularBoxBitExact) {
   EXPECT_EQ(r.t_begin, m.t_begin);
   EXPECT_EQ(r.comoving, m.comoving);
   EXPECT_EQ(r.gamma, m.gamma);
+  EXPECT_TRUE(r.flag_cooling && r.flag_sfr && r.flag_metals && r.flag_feedback);
 
   // The header, read independently.
   const h5::File f = h5::File::open_read(path);
@@ -223,7 +237,8 @@ TEST(Snapshot, RoundTripAllTypesRectangularBoxBitExact) {
   EXPECT_EQ(h.read_attr<double>("Time"), 0.5);
   EXPECT_EQ(h.read_attr<int32_t>("NumFilesPerSnapshot"), 1);
   EXPECT_EQ(h.read_attr<int32_t>("Flag_DoublePrecision"), 1);
-  EXPECT_EQ(h.read_attr<int32_t>("Flag_Cooling"), 0);
+  for (const char* flag : {"Flag_Cooling", "Flag_Sfr", "Flag_Metals", "Flag_Feedback", "Flag_StellarAge"})
+    EXPECT_EQ(h.read_attr<int32_t>(flag), 1) << flag;
   const h5::Group par = f.root().open_group("Parameters");
   EXPECT_DOUBLE_EQ(par.read_attr<double>("UnitLength_in_cm"), cgs::kpc);
   EXPECT_DOUBLE_EQ(par.read_attr<double>("UnitMass_in_g"), 1e10 * cgs::Msun);
@@ -242,6 +257,73 @@ TEST(Snapshot, RoundTripAllTypesRectangularBoxBitExact) {
   EXPECT_EQ(f.root().open_group("PartType0").open_object("InternalEnergy").read_attr<double>("a_scaling"), 0.0);
   EXPECT_FALSE(f.root().has("PartType3"));
   EXPECT_TRUE(f.root().has("PartType4"));
+  // Stars: their own fields in PartType4 only; the gas radiative fields in PartType0 only.
+  const h5::Group g0 = f.root().open_group("PartType0"), g4 = f.root().open_group("PartType4");
+  for (const char* name : {"Metallicity", "StarFormationRate", "ElectronAbundance", "InitialMass"})
+    EXPECT_TRUE(g0.has(name)) << name;
+  for (const char* name : {"StellarFormationTime", "InitialMass", "Metallicity", "Masses", "Coordinates"})
+    EXPECT_TRUE(g4.has(name)) << name;
+  EXPECT_FALSE(g4.has("StarFormationRate"));
+  EXPECT_FALSE(f.root().open_group("PartType1").has("Metallicity"));
+  EXPECT_EQ(g4.read_dataset<double>("StellarFormationTime", 7)[3], p.stars.formation_time[3]);
+  EXPECT_EQ(g4.read_dataset<double>("Metallicity", 7)[6], p.stars.metallicity[6]);
+  // Comoving: the formation time is a scale factor (no dimensions); star masses as Masses.
+  EXPECT_EQ(g4.open_object("StellarFormationTime").read_attr<double>("length_scaling"), 0.0);
+  EXPECT_EQ(g4.open_object("InitialMass").read_attr<double>("mass_scaling"), 1.0);
+  EXPECT_EQ(g0.open_object("StarFormationRate").read_attr<double>("mass_scaling"), 1.0);
+  EXPECT_EQ(f.root().open_group("ISPH").read_attr<uint64_t>("next_particle_id"), p.next_id);
+}
+
+// Without the Header flags (an adiabatic run) the radiative gas fields are not written (yt and our
+// analysis would read an ElectronAbundance of 0 as neutral gas) and read back as 0.
+TEST(Snapshot, RadiativeFieldsOnlyUnderTheirHeaderFlags) {
+  const std::string path = (test_dir() / "flags.hdf5").string();
+  Particles p = random_particles({6, 2, 0, 0, 3, 0}, cube(1, true), 8, /*radiative=*/true);
+  SnapshotMeta m;
+  m.flag_metals = true;  // cooling with a metallicity, no star formation
+  write_snapshot(path, p, m);
+  {
+    const h5::File f = h5::File::open_read(path);
+    const h5::Group g0 = f.root().open_group("PartType0");
+    EXPECT_TRUE(g0.has("Metallicity"));
+    for (const char* name : {"StarFormationRate", "ElectronAbundance", "InitialMass"}) EXPECT_FALSE(g0.has(name)) << name;
+    EXPECT_TRUE(f.root().open_group("PartType4").has("StellarFormationTime"));  // stars: always
+    const h5::Group h = f.root().open_group("Header");
+    EXPECT_EQ(h.read_attr<int32_t>("Flag_Metals"), 1);
+    EXPECT_EQ(h.read_attr<int32_t>("Flag_Cooling"), 0);
+    EXPECT_EQ(h.read_attr<int32_t>("Flag_StellarAge"), 1);
+  }
+  SnapshotMeta r;
+  const Particles q = read_snapshot(path, &r);
+  EXPECT_TRUE(r.flag_metals);
+  EXPECT_FALSE(r.flag_cooling || r.flag_sfr || r.flag_feedback);
+  EXPECT_EQ(q.gas.metallicity, p.gas.metallicity);
+  EXPECT_EQ(q.stars.formation_time, p.stars.formation_time);
+  EXPECT_EQ(q.gas.electron_abundance, std::vector<double>(6, 0.0));
+  EXPECT_EQ(q.gas.sfr, std::vector<double>(6, 0.0));
+  // With the unwritten fields zeroed the state is the same bit for bit.
+  p.gas.electron_abundance.assign(6, 0.0);
+  p.gas.sfr.assign(6, 0.0);
+  p.gas.initial_mass.assign(6, 0.0);
+  expect_same_particles(p, q);
+}
+
+// A restart after star formation: spawned and converted stars (new IDs, rotated star arrays)
+// round-trip bit for bit, and the restarted set hands out the same next IDs as the original.
+TEST(Snapshot, RestartAfterStarFormationBitExact) {
+  const std::string path = (test_dir() / "sf_restart.hdf5").string();
+  Particles p = random_particles({30, 10, 4, 0, 3, 0}, cube(1, true), 9, /*radiative=*/true);
+  p.next_id = 0;  // as after reading ICs: max ID + 1 at the first spawn
+  for (std::size_t i : {2u, 7u, 11u}) p.spawn_star(i, 0.25 * p.mass[i], 0.5);
+  p.convert_gas_to_stars(std::vector<std::size_t>{0, 5, 29}, std::vector<double>{0.6, 0.6, 0.7});
+  p.remove_gas(std::vector<std::size_t>{1});
+  p.remove_gas(std::vector<std::size_t>{p.n_gas() - 1});  // a removed ID is never handed out again
+  ASSERT_EQ(p.n_star(), 9u);
+  write_snapshot(path, p, radiative_meta());
+  Particles q = read_snapshot(path, nullptr);
+  expect_same_particles(p, q);
+  EXPECT_EQ(p.spawn_star(3, 0.1 * p.mass[3], 0.8).created, q.spawn_star(3, 0.1 * q.mass[3], 0.8).created);
+  expect_same_particles(p, q);
 }
 
 TEST(Snapshot, CubicAndOpenBoxAndLongParameters) {
@@ -270,7 +352,7 @@ TEST(Snapshot, AtomicWrite) {
   const fs::path dir = test_dir() / "atomic";
   fs::create_directories(dir);
   const std::string path = (dir / "snap.hdf5").string();
-  const Particles a = random_particles({4, 4, 0, 0, 0, 0}, cube(1, true), 3);
+  const Particles a = random_particles({4, 4, 0, 0, 0, 0}, cube(1, true), 3);  // not radiative: no flags needed
   const Particles b = random_particles({6, 2, 0, 0, 1, 0}, cube(1, true), 4);
   write_snapshot(path, a, SnapshotMeta{});
   write_snapshot(path, b, SnapshotMeta{});  // replaces

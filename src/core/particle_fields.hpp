@@ -3,7 +3,10 @@
 // each one is, so that storage (resize), reordering (permute), snapshot I/O (io/snapshot.cpp) and
 // the bit-for-bit state comparison of the restart tests all iterate the same table. A new field
 // (e.g. a metallicity for the radiative physics) is added here once, and is then allocated,
-// permuted, written, read back on restart and compared by the tests.
+// permuted, moved by the star-formation operations, written, read back on restart and compared
+// by the tests. Names are unique per (owner, name): gas and star `Metallicity` are two fields.
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string_view>
 #include <vector>
@@ -13,6 +16,15 @@ namespace isph {
 struct Particles;
 
 enum class FieldKind { F64, U64, I8, I64, U8 };
+
+// Which particles a field belongs to, and so how its array is indexed: All = every particle
+// (global index 0..N-1, types in storage order), Gas = GasFields (0..n_gas-1, the first n_gas
+// particles), Star = StarFields (0..n_star-1 over the PartType4 range, star k = particle
+// offset(4) + k).
+enum class FieldOwner { All, Gas, Star };
+const char* field_owner_name(FieldOwner o);  // "all", "gas", "star"
+// The particle type whose snapshot group holds an owner's fields (-1 for All: every type).
+int field_owner_type(FieldOwner o);
 
 // Dimensions of a field in code length / mass / velocity and its comoving a-exponent (GADGET-4
 // unit attributes). `entropy` adds the dimensions of A = P / rho^gamma that many times;
@@ -25,7 +37,7 @@ struct FieldDims {
 
 struct ParticleField {
   const char* name;   // the snapshot dataset name (GADGET-4 names where GADGET has the field)
-  bool gas_only;      // a GasFields array (indexed 0..n_gas) rather than a common one
+  FieldOwner owner;   // all particles, gas (GasFields) or stars (StarFields)
   int ncomp;          // components (3 for vectors, 6 for the symmetric ISPH matrix)
   FieldKind kind;
   FieldDims dims;
@@ -34,11 +46,24 @@ struct ParticleField {
   bool analysis;      // allocated by Storage::Analysis (the analysis' lean storage)
   void* (*column)(Particles&, int comp);  // the std::vector<T> of component `comp`
   double scale = 1;   // stored value = value * scale (exact powers of two, so restarts stay exact)
+  // GADGET Header flag ("Flag_Cooling", "Flag_Sfr", "Flag_Metals") that says the field is in a
+  // snapshot: written only when the run sets that flag (SnapshotMeta), read back only when the
+  // file's flag is 1 (else left zero). nullptr: always written. The radiative gas fields carry
+  // one, so that adiabatic snapshots hold no ElectronAbundance of 0 (which yt, like our analysis,
+  // would take for neutral gas) and no metallicity the run never used.
+  const char* header_flag = nullptr;
 };
 
 // Every per-particle array, in a fixed order (the snapshot's dataset order).
 const std::vector<ParticleField>& particle_fields();
-const ParticleField* find_particle_field(std::string_view name);
+// The field of that owner and name (nullptr when none).
+const ParticleField* find_particle_field(std::string_view name, FieldOwner owner);
+// Whether the field is stored in the snapshot group of particle type k.
+bool field_in_type(const ParticleField& f, int k);
+// Length of the field's arrays and the array index of the first particle of type k (for a field
+// in type k's group: offset(k) for All, 0 for Gas and Star).
+std::size_t field_length(const ParticleField& f, const std::array<std::size_t, 6>& counts);
+std::size_t field_index_of_type(const ParticleField& f, const Particles& p, int k);
 
 // Calls f(T{}) with the element type of a field kind.
 template <class F>

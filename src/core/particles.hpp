@@ -3,6 +3,7 @@
 // [gas | dark matter | boundary (low-resolution DM shell) | unused | stars | unused].
 // Gas fields (the hydro state of Sect. 2) live in `gas`, indexed 0..n_gas-1, which are the
 // first n_gas particles of the common arrays. Positions are double precision, IDs 64-bit.
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -44,6 +45,12 @@ struct GasFields {
   std::array<std::vector<double>, 6> c;
   std::vector<uint8_t> isph_fallback;  // 1 where tau was ill-conditioned and kernel gradients were used
   std::vector<double> du_dt_cond;   // artificial conduction du/dt, eq. (22) (diagnostic)
+  // Radiative state (paper Sect. 2.4, issue 10): written to snapshots under their GADGET Header
+  // flags only (core/particle_fields.cpp). Filled by the radiative physics; zero otherwise.
+  std::vector<double> metallicity;         // metal mass fraction Z
+  std::vector<double> sfr;                 // star formation rate dm*/dt (code mass / code time)
+  std::vector<double> electron_abundance;  // n_e / n_H
+  std::vector<double> initial_mass;        // m_gas,0, the mass at the start (0: not yet set)
 
   // Storage and reordering go through Particles and the field registry (core/particle_fields.hpp).
   // Analysis storage (Storage::Analysis) holds only h, rho, entropy, alpha; the hydro loops
@@ -51,6 +58,52 @@ struct GasFields {
   void ensure_density_fields();   // omega, entropy_pred, pressure, sound_speed
   void ensure_gradient_fields();  // vpx/vpy/vpz, div_v, curl, balsara, alpha_loc, c, isph_fallback
   std::size_t size() const { return h.size(); }
+};
+
+// Star particles (PartType4), indexed 0..n_star-1: star k is particle offset(4) + k.
+struct StarFields {
+  std::vector<double> formation_time;  // scale factor in comoving runs, time otherwise
+  std::vector<double> initial_mass;    // mass at formation (before any mass return)
+  std::vector<double> metallicity;     // metal mass fraction Z at formation (the gas particle's)
+  std::size_t size() const { return formation_time.size(); }
+};
+
+// How the particle indices changed in one structural operation (spawn_star, convert_gas_to_stars,
+// remove_gas), so that a caller can update the per-particle arrays it keeps outside the registry
+// (the registry's own fields are already updated). Apply in this order:
+//   all-particle arrays (index 0..N-1):   apply()      resize to work_size, a[to] = a[from] for
+//                                                      each move in order, resize to new_size;
+//   gas arrays (0..n_gas-1):              apply_gas()  the same with gas_moves and new_gas;
+//   star arrays (0..n_star-1):            apply_star() rotate right by star_rotation, then resize
+//                                                      to new_stars (appended stars at the end).
+// Slots of new particles (the spawned or converted stars, listed in `created` by global index)
+// hold stale values afterwards: the caller initialises them.
+struct ParticleMoves {
+  struct Move {
+    std::size_t from, to;
+  };
+  std::size_t work_size = 0, new_size = 0, new_gas = 0, new_stars = 0;
+  std::size_t star_rotation = 0;
+  std::vector<Move> moves;       // global indices
+  std::vector<Move> gas_moves;   // gas indices
+  std::vector<std::size_t> created;  // global indices of the new star particles
+
+  template <class T>
+  void apply(std::vector<T>& a) const {
+    a.resize(std::max(a.size(), work_size));
+    for (const Move& m : moves) a[m.to] = a[m.from];
+    a.resize(new_size);
+  }
+  template <class T>
+  void apply_gas(std::vector<T>& a) const {
+    for (const Move& m : gas_moves) a[m.to] = a[m.from];
+    a.resize(new_gas);
+  }
+  template <class T>
+  void apply_star(std::vector<T>& a) const {
+    if (star_rotation > 0 && !a.empty()) std::rotate(a.begin(), a.end() - star_rotation % a.size(), a.end());
+    a.resize(new_stars);
+  }
 };
 
 // What Particles::resize allocates. Simulation: every field of the engine. Analysis: positions,
@@ -73,13 +126,19 @@ struct Particles {
   std::array<std::size_t, kNumTypes> count{};  // particles per type, in storage order
 
   GasFields gas;
+  StarFields stars;
   Box box;
   double time = 0;  // simulation time (or scale factor a for comoving runs)
+  // The ID the next new particle gets (spawn_star); 0 = not yet known: then max ID + 1 at first
+  // use. Never decreases, and snapshots store it (ISPH group `next_particle_id`), so a restart
+  // hands out the same IDs as the continuous run even after the largest ID was removed.
+  uint64_t next_id = 0;
 
   std::size_t size() const { return x.size(); }
   std::size_t n_gas() const { return count[0]; }
   std::size_t offset(int type) const;  // first index of a type
   std::size_t count_of(int type) const { return count[type]; }
+  std::size_t n_star() const { return count[static_cast<int>(PartType::Star)]; }
 
   // Resizes every field of the registry (core/particle_fields.hpp) for the given counts per type;
   // new entries zero-initialised, gas fields sized n_gas. Fields that `storage` leaves out are
@@ -93,6 +152,34 @@ struct Particles {
   // first+perm[k] (every allocated field of the registry). The permutation must stay within one
   // type's range.
   void permute(std::size_t first, std::span<const uint32_t> perm);
+
+  // ---- star formation (issue 10): each O(1) registry moves per particle changed ----
+  // A new star (type 4) split off gas particle i_gas: the gas particle's position, velocity,
+  // acceleration, softening, potential, time bin / ti_begin / ti_end and Metallicity, mass
+  // star_mass (taken from the gas particle, which must keep a positive mass), InitialMass
+  // star_mass, formation_time, and a new ID (new_id()). Appended at the end of the star range;
+  // a type-5 particle, if any, moves to the end. Returns the moves; created[0] is the star.
+  ParticleMoves spawn_star(std::size_t i_gas, double star_mass, double formation_time);
+  // Gas particles (strictly increasing gas indices) turned into stars whole: each keeps its ID and
+  // all common fields, its mass becomes the star's mass and InitialMass, its Metallicity the
+  // star's, formation_time[k] its formation time. remove_gas drops them instead (no star).
+  // Every type range stays contiguous: a hole in the gas range is filled by the last gas particle,
+  // and each later range moves its last particle(s) into the hole before it (O(types) moves per
+  // removed particle); the star arrays are rotated once per call (a move of n_star values per
+  // star field, since the star range starts earlier by the number removed).
+  ParticleMoves convert_gas_to_stars(std::span<const std::size_t> gas_indices,
+                                     std::span<const double> formation_time);
+  ParticleMoves remove_gas(std::span<const std::size_t> gas_indices);
+  // A new unique particle ID: next_id, then next_id + 1 (max ID + 1 when next_id is 0).
+  uint64_t new_id();
+  // Sets InitialMass = Masses where it is 0 (not yet set), for gas and stars: ICs of any source
+  // then start the star-formation generations from their own masses.
+  void set_missing_initial_masses();
+
+ private:
+  ParticleMoves take_gas(std::span<const std::size_t> gas_indices, std::span<const double> formation_time,
+                         bool to_stars);
+  void move_particle(std::size_t from, std::size_t to);  // every allocated All field
 };
 
 }  // namespace isph

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <regex>
 #include <string_view>
 #include <type_traits>
@@ -79,7 +80,9 @@ void write_field(const Group& g, const FieldDef& f, Particles& p, std::size_t of
     }
   }
   g.write_dataset<T>(f.name, buf, f.ncomp);
-  write_unit_attrs(g, f.name, f.dims, meta);
+  // A star's formation time is the scale factor in comoving runs: dimensionless there.
+  const bool scale_factor = meta.comoving && std::string_view(f.name) == "StellarFormationTime";
+  write_unit_attrs(g, f.name, scale_factor ? Dims{} : f.dims, meta);
 }
 
 template <class T>
@@ -103,14 +106,43 @@ const auto read_header = io::read_gadget_header;
 
 // ---------------------------------------------------------------------------------------------
 // Validation of the particle data once read.
+// v[off + i] is particle id_off + i of the storage (id_off = off for common fields, offset(k)
+// for gas and star fields).
 void check_finite(const std::string& file, const std::string& what, const std::vector<double>& v,
-                  std::size_t off, std::size_t n, const Particles& p, const char* comp = nullptr) {
+                  std::size_t off, std::size_t n, const Particles& p, const char* comp = nullptr,
+                  std::size_t id_off = SIZE_MAX) {
+  if (id_off == SIZE_MAX) id_off = off;
   for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(v[off + i]))
       throw InputError(file, what, std::string("particle ") + std::to_string(i) + " (ID " +
-                                       std::to_string(p.id[off + i]) + ")" +
+                                       std::to_string(p.id[id_off + i]) + ")" +
                                        (comp ? std::string(" component ") + comp : "") +
                                        " is " + std::to_string(v[off + i]) + " (NaN/Inf)");
+}
+
+// Every value of a per-particle dataset satisfies `ok` (which must also reject NaN), else an
+// InputError naming the dataset, the particle and `rule`.
+template <class Ok>
+void check_values(const std::string& file, const std::string& what, const std::vector<double>& v,
+                  const Particles& p, std::size_t id_off, Ok&& ok, const std::string& rule) {
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (!ok(v[i]))
+      throw InputError(file, what, "particle " + std::to_string(i) + " (ID " + std::to_string(p.id[id_off + i]) +
+                                       ") has " + std::to_string(v[i]) + " (must be " + rule + ")");
+}
+bool is_metal_fraction(double z) { return std::isfinite(z) && z >= 0 && z < 1; }
+bool is_positive_mass(double m) { return std::isfinite(m) && m > 0; }
+
+// An optional dataset of type k of a file set: nullopt when no file has it; InputError when only
+// some files holding type-k particles have it (mixing would leave part of the values unset).
+std::optional<std::vector<double>> optional_dataset(const io::ParticleFileSet& fs, int k, const std::string& name) {
+  if (auto v = fs.read<double>(k, name)) return v;
+  for (const std::string& fname : fs.files()) {
+    const File f = File::open_read(fname);
+    if (f.root().has(type_group(k)) && f.root().open_group(type_group(k)).has(name))
+      throw InputError(fs.path(), type_group(k) + "/" + name, "present in some files of the set only");
+  }
+  return std::nullopt;
 }
 
 void validate(const std::string& file, const Particles& p, bool check_h) {
@@ -178,6 +210,14 @@ void apply_box(const std::string& file, const Header& hd, const ReadOptions& opt
 
 }  // namespace
 
+bool SnapshotMeta::header_flag(std::string_view name) const {
+  if (name == "Flag_Cooling") return flag_cooling;
+  if (name == "Flag_Sfr") return flag_sfr;
+  if (name == "Flag_Metals") return flag_metals;
+  if (name == "Flag_Feedback") return flag_feedback;
+  return false;
+}
+
 // =============================================================================================
 void write_snapshot(const std::string& path, const Particles& pc, const SnapshotMeta& meta) {
   Particles& p = const_cast<Particles&>(pc);  // the table's accessors are non-const; only read
@@ -220,8 +260,9 @@ void write_snapshot(const std::string& path, const Particles& pc, const Snapshot
     h.write_attr<double>("Omega0", meta.omega0);
     h.write_attr<double>("OmegaLambda", meta.omega_lambda);
     h.write_attr<double>("HubbleParam", meta.hubble_param);
-    for (const char* flag : {"Flag_Sfr", "Flag_Cooling", "Flag_StellarAge", "Flag_Metals", "Flag_Feedback"})
-      h.write_attr<int32_t>(flag, 0);
+    for (const char* flag : {"Flag_Sfr", "Flag_Cooling", "Flag_Metals", "Flag_Feedback"})
+      h.write_attr<int32_t>(flag, meta.header_flag(flag) ? 1 : 0);
+    h.write_attr<int32_t>("Flag_StellarAge", p.n_star() > 0 ? 1 : 0);
     h.write_attr<int32_t>("Flag_DoublePrecision", 1);
     // SWIFT's ICs reader (single_io.c, read_ic_single) requires Flag_Entropy_ICs (0: the gas
     // carries InternalEnergy, not entropy) besides BoxSize and NumPart_Total(_HighWord), checks
@@ -272,6 +313,7 @@ void write_snapshot(const std::string& path, const Particles& pc, const Snapshot
     is.write_attr<int32_t>("comoving", meta.comoving ? 1 : 0);
     is.write_attr<double>("gamma", meta.gamma);
     is.write_attr<double>("particles_time", p.time);
+    is.write_attr<uint64_t>("next_particle_id", p.next_id);
     is.write_attr_string("unit_system", u.name);
     is.write_attr<double>("unit_length_cm", u.length_cm);
     is.write_attr<double>("unit_mass_g", u.mass_g);
@@ -284,12 +326,14 @@ void write_snapshot(const std::string& path, const Particles& pc, const Snapshot
     is.write_attr_array<double>("box_length", len);
 
     for (int k = 0; k < kNumTypes; ++k) {
-      const std::size_t n = p.count[k], off = p.offset(k);
+      const std::size_t n = p.count[k];
       if (n == 0) continue;
       const Group g = root.create_group(type_group(k));
       for (const FieldDef& fd : particle_fields()) {
-        if ((fd.gas_only && k != 0) || !fd.snapshot) continue;
-        dispatch_kind(fd.kind, [&](auto tag) { write_field<decltype(tag)>(g, fd, p, off, n, meta); });
+        if (!field_in_type(fd, k) || !fd.snapshot) continue;
+        if (fd.header_flag && !meta.header_flag(fd.header_flag)) continue;
+        const std::size_t o = field_index_of_type(fd, p, k);
+        dispatch_kind(fd.kind, [&](auto tag) { write_field<decltype(tag)>(g, fd, p, o, n, meta); });
       }
       if (k == 0) {
         // GADGET convention: the physical u = A rho^(gamma-1) / (gamma-1) with rho = rho_c / a^3
@@ -341,6 +385,14 @@ Particles read_snapshot(const std::string& path, SnapshotMeta* meta_out, Storage
   meta.units.velocity_cm_s = is.read_attr<double>("unit_velocity_cm_s");
   meta.units.hubble = is.read_attr<double>("unit_hubble");
   meta.units.G = is.read_attr<double>("unit_G");
+  {
+    const Group hg = f.root().open_group("Header");
+    auto flag = [&](const char* name) { return hg.has_attr(name) && hg.read_attr<int32_t>(name) != 0; };
+    meta.flag_cooling = flag("Flag_Cooling");
+    meta.flag_sfr = flag("Flag_Sfr");
+    meta.flag_metals = flag("Flag_Metals");
+    meta.flag_feedback = flag("Flag_Feedback");
+  }
   const Group par = f.root().open_group("Parameters");
   if (par.has_attr("used_parameters_toml")) {
     meta.used_parameters = par.read_attr_string("used_parameters_toml");
@@ -354,6 +406,7 @@ Particles read_snapshot(const std::string& path, SnapshotMeta* meta_out, Storage
   for (int k = 0; k < kNumTypes; ++k) counts[k] = hd.this_file[k];
   p.resize(counts, storage);
   p.time = is.read_attr<double>("particles_time");
+  if (is.has_attr("next_particle_id")) p.next_id = is.read_attr<uint64_t>("next_particle_id");
   const auto per = is.read_attr_array<int32_t>("periodic");
   const auto len = is.read_attr_array<double>("box_length");
   if (per.size() != 3 || len.size() != 3) is.fail("attribute periodic", "periodic/box_length must have 3 entries");
@@ -366,12 +419,14 @@ Particles read_snapshot(const std::string& path, SnapshotMeta* meta_out, Storage
     if (n == 0) continue;
     const Group g = f.root().open_group(type_group(k));
     for (const FieldDef& fd : particle_fields()) {
-      if ((fd.gas_only && k != 0) || !fd.snapshot) continue;
-      dispatch_kind(fd.kind, [&](auto tag) { read_field<decltype(tag)>(g, fd, p, off, n); });
+      if (!field_in_type(fd, k) || !fd.snapshot) continue;
+      if (fd.header_flag && !meta.header_flag(fd.header_flag)) continue;  // not in the file: stays 0
+      const std::size_t o = field_index_of_type(fd, p, k);
+      dispatch_kind(fd.kind, [&](auto tag) { read_field<decltype(tag)>(g, fd, p, o, n); });
       if (fd.kind == FieldKind::F64 && !static_cast<std::vector<double>*>(fd.column(p, 0))->empty())
         for (int c = 0; c < fd.ncomp; ++c)
           check_finite(path, g.child_path(fd.name).substr(1),
-                       *static_cast<std::vector<double>*>(fd.column(p, c)), off, n, p);
+                       *static_cast<std::vector<double>*>(fd.column(p, c)), o, n, p, nullptr, off);
     }
   }
   if (storage == Storage::Simulation) {
@@ -381,6 +436,12 @@ Particles read_snapshot(const std::string& path, SnapshotMeta* meta_out, Storage
     p.gas.entropy_pred = p.gas.entropy;
   }
   validate(path, p, true);
+  if (p.next_id != 0)
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.id[i] >= p.next_id)
+        throw InputError(path, "ISPH/next_particle_id",
+                         std::to_string(p.next_id) + " is not above the particle ID " + std::to_string(p.id[i]) +
+                             " (new star IDs would repeat it)");
   if (meta_out) *meta_out = std::move(meta);
   return p;
 }
@@ -440,20 +501,47 @@ InitialConditions read_initial_conditions(const std::string& path, const ReadOpt
       ics.internal_energy[i] = (*u)[i];
     }
     // GADGET convention: SmoothingLength is the kernel support radius; our h is half of it (a
-    // first guess). All files of the set must have it, or none.
-    if (const auto h = fs.read<double>(0, "SmoothingLength")) {
+    // first guess). All files of the set must have it, or none (as every optional dataset).
+    if (const auto h = optional_dataset(fs, 0, "SmoothingLength")) {
       for (std::size_t i = 0; i < n; ++i) p.gas.h[i] = (*h)[i] / kSupportPerH;
       ics.has_smoothing_length = true;
-    } else {
-      for (const std::string& fname : fs.files()) {
-        const File f = File::open_read(fname);
-        if (f.root().has("PartType0") && f.root().open_group("PartType0").has("SmoothingLength"))
-          throw InputError(path, "PartType0/SmoothingLength", "present in some files of the set only");
-      }
     }
   }
   if (!ids_given)  // sequential IDs when any file lacks them (mixing would risk duplicates)
     for (std::size_t i = 0; i < p.size(); ++i) p.id[i] = i + 1;
+  // Optional radiative fields of gas and stars (issue 10), validated where the IDs are known.
+  constexpr int kStar = static_cast<int>(PartType::Star);
+  const std::string zrule = "finite, 0 <= Z < 1";
+  const double t_now = hd.time;
+  if (counts[0] > 0) {
+    if (auto z = optional_dataset(fs, 0, "Metallicity")) {
+      check_values(path, "PartType0/Metallicity", *z, p, 0, is_metal_fraction, zrule);
+      p.gas.metallicity = std::move(*z);
+      ics.has_metallicity = true;
+    }
+    if (auto m0 = optional_dataset(fs, 0, "InitialMass")) {
+      check_values(path, "PartType0/InitialMass", *m0, p, 0, is_positive_mass, "finite, > 0");
+      p.gas.initial_mass = std::move(*m0);
+    }
+  }
+  if (counts[kStar] > 0) {
+    const std::size_t o4 = p.offset(kStar);
+    if (auto t = optional_dataset(fs, kStar, "StellarFormationTime")) {
+      check_values(path, "PartType4/StellarFormationTime", *t, p, o4,
+                   [&](double v) { return std::isfinite(v) && v <= t_now; },
+                   "finite, <= the Header Time " + std::to_string(t_now));
+      p.stars.formation_time = std::move(*t);
+    }
+    if (auto m0 = optional_dataset(fs, kStar, "InitialMass")) {
+      check_values(path, "PartType4/InitialMass", *m0, p, o4, is_positive_mass, "finite, > 0");
+      p.stars.initial_mass = std::move(*m0);
+    }
+    if (auto z = optional_dataset(fs, kStar, "Metallicity")) {
+      check_values(path, "PartType4/Metallicity", *z, p, o4, is_metal_fraction, zrule);
+      p.stars.metallicity = std::move(*z);
+    }
+  }
+  p.set_missing_initial_masses();
   validate(path, p, ics.has_smoothing_length);
   ics.description = path;
   return ics;

@@ -10,10 +10,15 @@
 //   InternalEnergy, Entropy, ViscosityAlpha, VelocityDivergence, VelocityCurl (N,3), Omega,
 //   EntropyRate, Pressure, SoundSpeed, VelocityDivergenceOld, BalsaraFactor, SignalVelocity,
 //   ViscosityAlphaLocal, ISPHInverseTau (N,6: xx xy xz yy yz zz), ISPHFallback (uint8),
-//   ConductionRate.
+//   ConductionRate, and under their Header flags (SnapshotMeta::flag_*): Metallicity
+//   (Flag_Metals), StarFormationRate and InitialMass (Flag_Sfr), ElectronAbundance
+//   (Flag_Cooling); PartType4 also StellarFormationTime, InitialMass, Metallicity (always; and
+//   Header Flag_StellarAge = 1 when there are stars). The list is the field registry
+//   (core/particle_fields.cpp).
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -37,6 +42,13 @@ struct SnapshotMeta {
   double t_begin = 0;
   bool comoving = false;
   double gamma = 5.0 / 3.0;  // adiabatic index: InternalEnergy = A rho^(gamma-1) / (gamma-1)
+  // GADGET Header flags, written as Flag_Cooling, Flag_Sfr, Flag_Metals, Flag_Feedback. Each also
+  // says whether the gas fields tied to it (ParticleField::header_flag) are in the file: a run
+  // sets flag_cooling with cooling on (ElectronAbundance), flag_sfr with star formation
+  // (StarFormationRate, gas InitialMass), flag_metals whenever the gas metallicity is used
+  // (cooling with Z, or metal enrichment). read_snapshot returns the file's flags.
+  bool flag_cooling = false, flag_sfr = false, flag_metals = false, flag_feedback = false;
+  bool header_flag(std::string_view name) const;  // "Flag_Cooling" etc.; false for other names
   // Additional Header attributes (name -> doubles), e.g. "ZoomCentre" of zoom-in ICs, "Omega_b".
   std::vector<std::pair<std::string, std::vector<double>>> extra_header;
 };
@@ -58,7 +70,12 @@ struct ReadOptions {
 
 // GADGET-layout HDF5 initial conditions from any tool (`ics.file`): Coordinates, Velocities
 // required; Masses or a non-zero MassTable entry; gas needs InternalEnergy; SmoothingLength and
-// ParticleIDs optional. Types 3 and 5 must be empty. Multi-file sets (NumFilesPerSnapshot > 1,
+// ParticleIDs optional. Types 3 and 5 must be empty. Optional radiative fields:
+// PartType0/Metallicity (finite, 0 <= Z < 1; InitialConditions::has_metallicity says whether the
+// file gave it, otherwise it is 0 and the caller fills it, e.g. with cooling.metallicity) and
+// PartType0/InitialMass (> 0; default Masses). Stars (PartType4) are accepted with their
+// StellarFormationTime (finite, <= Header Time; default 0: older than anything formed in the
+// run), InitialMass (> 0, default Masses) and Metallicity (0 <= Z < 1, default 0). Multi-file sets (NumFilesPerSnapshot > 1,
 // files name.0.hdf5, name.1.hdf5, ...; pass any one of them) are read in file order.
 InitialConditions read_initial_conditions(const std::string& path, const ReadOptions& options = {});
 
