@@ -39,6 +39,12 @@ set_tests_properties(yt_write_snapshot PROPERTIES FIXTURES_SETUP yt_snapshot)
 add_test(NAME yt_load_snapshot
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/yt_load.py ${PROJECT_BINARY_DIR}/yt_test_snapshot.hdf5)
 set_tests_properties(yt_load_snapshot PROPERTIES FIXTURES_REQUIRED yt_snapshot TIMEOUT 600)
+# ... and a radiative snapshot with stars (PartType4) and the gas Metallicity / ElectronAbundance.
+add_test(NAME yt_write_stars_snapshot COMMAND test_io --gtest_filter=YtFixture.WriteWithStars)
+set_tests_properties(yt_write_stars_snapshot PROPERTIES FIXTURES_SETUP yt_stars_snapshot)
+add_test(NAME yt_load_stars
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/yt_load_stars.py ${PROJECT_BINARY_DIR}/yt_stars_snapshot.hdf5)
+set_tests_properties(yt_load_stars PROPERTIES FIXTURES_REQUIRED yt_stars_snapshot TIMEOUT 600)
 isph_test(test_engine LIBS isph_integrate)
 isph_test(test_hydro LIBS isph_hydro)
 isph_test(test_spectrum LIBS isph_analysis)

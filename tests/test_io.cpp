@@ -135,7 +135,7 @@ void expect_input_error(const std::function<void()>& fn, std::vector<std::string
 // Minimal third-party-style ICs (float32 coordinates, uint32 IDs) through the wrapper; `mutate`
 // may edit the groups before closing. Gas N0 and DM N1 in a periodic unit box.
 struct IcsSpec {
-  std::size_t n0 = 8, n1 = 5;
+  std::size_t n0 = 8, n1 = 5, n4 = 0;  // n4 stars (PartType4: coordinates, velocities, masses, IDs)
   bool masses = true, ids = true, hsml = true, u = true;
   double mass_table1 = 0;
   std::function<void(h5::Group& root)> mutate;
@@ -146,8 +146,8 @@ void write_ics(const std::string& path, const IcsSpec& s) {
   h5::Group& root = f.root();
   {
     const h5::Group h = root.create_group("Header");
-    const std::array<uint32_t, 6> n32{uint32_t(s.n0), uint32_t(s.n1), 0, 0, 0, 0};
-    const std::array<uint64_t, 6> n64{s.n0, s.n1, 0, 0, 0, 0};
+    const std::array<uint32_t, 6> n32{uint32_t(s.n0), uint32_t(s.n1), 0, 0, uint32_t(s.n4), 0};
+    const std::array<uint64_t, 6> n64{s.n0, s.n1, 0, 0, s.n4, 0};
     h.write_attr_array<uint32_t>("NumPart_ThisFile", n32);
     h.write_attr_array<uint64_t>("NumPart_Total", n64);
     const std::array<double, 6> mt{0, s.mass_table1, 0, 0, 0, 0};
@@ -157,8 +157,9 @@ void write_ics(const std::string& path, const IcsSpec& s) {
     h.write_attr<int32_t>("NumFilesPerSnapshot", 1);
   }
   uint32_t next_id = 1;
-  for (int k = 0; k < 2; ++k) {
-    const std::size_t n = k == 0 ? s.n0 : s.n1;
+  for (int k : {0, 1, 4}) {
+    const std::size_t n = k == 0 ? s.n0 : k == 1 ? s.n1 : s.n4;
+    if (k == 4 && n == 0) continue;
     const h5::Group g = root.create_group("PartType" + std::to_string(k));
     std::vector<float> pos(3 * n), vel(3 * n);
     for (std::size_t i = 0; i < 3 * n; ++i) {
@@ -448,6 +449,44 @@ TEST(InitialConditionsReader, GoodFileAndOptions) {
   EXPECT_FALSE(read_initial_conditions(path).has_smoothing_length);
 }
 
+// Radiative ICs (issue 10): gas Metallicity and InitialMass, stars with their fields; the defaults
+// where a dataset is absent.
+TEST(InitialConditionsReader, MetallicityAndStars) {
+  const std::string path = (test_dir() / "ics_stars.hdf5").string();
+  IcsSpec s;
+  s.n4 = 3;
+  write_ics(path, s);
+  {
+    const InitialConditions ic = read_initial_conditions(path);
+    const Particles& p = ic.particles;
+    EXPECT_EQ(p.n_star(), 3u);
+    EXPECT_FALSE(ic.has_metallicity);  // the caller fills it (cooling.metallicity)
+    EXPECT_EQ(p.gas.metallicity, std::vector<double>(8, 0.0));
+    EXPECT_EQ(p.gas.initial_mass, std::vector<double>(8, 0.5));     // default: Masses
+    EXPECT_EQ(p.stars.formation_time, std::vector<double>(3, 0.0));  // default: 0
+    EXPECT_EQ(p.stars.initial_mass, std::vector<double>(3, 4.5));    // default: Masses (0.5 + 4)
+    EXPECT_EQ(p.stars.metallicity, std::vector<double>(3, 0.0));
+    EXPECT_EQ(p.id[p.offset(4) + 2], 16u);
+  }
+  s.mutate = [](h5::Group& r) {
+    const h5::Group g0 = r.open_group("PartType0"), g4 = r.open_group("PartType4");
+    g0.write_dataset<double>("Metallicity", std::vector<double>{0, 0.01, 0.02, 0.5, 0.02, 0.02, 0.02, 0.999});
+    g0.write_dataset<double>("InitialMass", std::vector<double>(8, 0.75));
+    g4.write_dataset<double>("StellarFormationTime", std::vector<double>{0.1, 0.2, 0.25});  // <= Time
+    g4.write_dataset<double>("InitialMass", std::vector<double>{5, 6, 7});
+    g4.write_dataset<float>("Metallicity", std::vector<float>{0.02f, 0.0f, 0.04f});
+  };
+  write_ics(path, s);
+  const InitialConditions ic = read_initial_conditions(path);
+  const Particles& p = ic.particles;
+  EXPECT_TRUE(ic.has_metallicity);
+  EXPECT_EQ(p.gas.metallicity[7], 0.999);
+  EXPECT_EQ(p.gas.initial_mass, std::vector<double>(8, 0.75));
+  EXPECT_EQ(p.stars.formation_time, (std::vector<double>{0.1, 0.2, 0.25}));
+  EXPECT_EQ(p.stars.initial_mass, (std::vector<double>{5, 6, 7}));
+  EXPECT_EQ(p.stars.metallicity[2], double(0.04f));
+}
+
 TEST(InitialConditionsReader, BadInputsNameTheDataset) {
   const std::string path = (test_dir() / "ics_bad.hdf5").string();
   auto check = [&](IcsSpec s, std::vector<std::string> needles) {
@@ -508,6 +547,25 @@ TEST(InitialConditionsReader, BadInputsNameTheDataset) {
   };
   check(s, {"PartType1/Coordinates", "expected (6, 3)"});
   s.mutate = nullptr;
+  // Radiative fields (issue 10): each bad value names its dataset and particle.
+  for (double z : {-0.1, 1.0, std::nan("")}) {
+    s.mutate = [z](h5::Group& r) {
+      std::vector<double> v(8, 0.02);
+      v[5] = z;
+      r.open_group("PartType0").write_dataset<double>("Metallicity", v);
+    };
+    check(s, {"PartType0/Metallicity", "particle 5 (ID 6)", "0 <= Z < 1"});
+  }
+  s.mutate = [](h5::Group& r) { r.open_group("PartType0").write_dataset<double>("InitialMass", std::vector<double>(8, 0)); };
+  check(s, {"PartType0/InitialMass", "particle 0", "> 0"});
+  IcsSpec st;
+  st.n4 = 2;
+  st.mutate = [](h5::Group& r) { r.open_group("PartType4").write_dataset<double>("StellarFormationTime", std::vector<double>{0.1, 0.3}); };
+  check(st, {"PartType4/StellarFormationTime", "particle 1 (ID 15)", "Header Time"});
+  st.mutate = [](h5::Group& r) { r.open_group("PartType4").write_dataset<double>("Metallicity", std::vector<double>{0.1, -1}); };
+  check(st, {"PartType4/Metallicity", "particle 1"});
+  st.mutate = [](h5::Group& r) { r.open_group("PartType4").write_dataset<double>("InitialMass", std::vector<double>{-1, 1}); };
+  check(st, {"PartType4/InitialMass", "particle 0"});
   IcsSpec nou;
   nou.u = false;
   check(nou, {"PartType0/InternalEnergy", "missing"});
@@ -617,6 +675,54 @@ TEST(YtFixture, WriteLattice) {
   m.comoving = true;
   m.used_parameters = "[units]\nsystem = \"gadget\"\n";
   const std::string path = std::string(ISPH_BINARY_DIR) + "/yt_test_snapshot.hdf5";
+  write_snapshot(path, p, m);
+  expect_same_particles(p, read_snapshot(path, nullptr));
+}
+
+// Writes build/yt_stars_snapshot.hdf5 for tests/yt_load_stars.py (ctest fixture yt_stars_snapshot): a
+// radiative comoving snapshot (Flag_Cooling, Flag_Sfr, Flag_Metals) with gas Metallicity,
+// ElectronAbundance, StarFormationRate and 5 star particles with their fields.
+TEST(YtFixture, WriteWithStars) {
+  const int n = 4;
+  const double L = 1000;
+  Particles p;
+  p.resize({std::size_t(n * n * n), 8, 0, 0, 5, 0});
+  p.box = cube(L, true);
+  p.time = 0.8;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.x[i] = std::fmod((i % n + 0.5) * L / n + 3.0 * (i / 64), L);
+    p.y[i] = ((i / n) % n + 0.5) * L / n;
+    p.z[i] = ((i / (n * n)) % n + 0.5) * L / n;
+    p.mass[i] = i < 64 ? 0.01 : i < 72 ? 0.1 : 0.002 * (i - 71);
+    p.id[i] = 100 + i;
+    p.softening[i] = 1;
+  }
+  for (std::size_t i = 0; i < p.n_gas(); ++i) {
+    p.gas.rho[i] = 0.01 * 64 / (L * L * L) * (1 + 0.01 * (i % 5));
+    p.gas.h[i] = 2.0 * L / n;
+    p.gas.entropy[i] = 100.0 * std::pow(p.gas.rho[i], -2.0 / 3.0);
+    p.gas.metallicity[i] = 0.001 * (i % 20);
+    p.gas.electron_abundance[i] = 1.0 + 0.002 * (i % 80);  // n_e / n_H
+    p.gas.sfr[i] = 1e-3 * (i % 3);
+    p.gas.initial_mass[i] = 0.01;
+  }
+  for (std::size_t k = 0; k < p.n_star(); ++k) {
+    p.stars.formation_time[k] = 0.2 + 0.1 * k;  // scale factors
+    p.stars.initial_mass[k] = 0.003 * (k + 1);
+    p.stars.metallicity[k] = 0.005 * (k + 1);
+  }
+  p.gas.entropy_pred = p.gas.entropy;
+  SnapshotMeta m;
+  m.time = 0.8;
+  m.redshift = 0.25;
+  m.omega0 = 0.3;
+  m.omega_lambda = 0.7;
+  m.hubble_param = 0.7;
+  m.units = UnitSystem::gadget(0.7);
+  m.comoving = true;
+  m.flag_cooling = m.flag_sfr = m.flag_metals = true;
+  m.used_parameters = "[units]\nsystem = \"gadget\"\n";
+  const std::string path = std::string(ISPH_BINARY_DIR) + "/yt_stars_snapshot.hdf5";
   write_snapshot(path, p, m);
   expect_same_particles(p, read_snapshot(path, nullptr));
 }
