@@ -1,6 +1,7 @@
 // Snapshot loading into physical units (GADGET-4, SWIFT, ISPH), the cluster frame (eq. 24), and
 // derived fields (T, n_e, S, S500 of eq. 39, Sutherland & Dopita cooling, ISPH div/curl).
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -208,7 +209,7 @@ TEST(GadgetLoad, MissingFieldsAndEnsureDensity) {
 
 // ---------------------------------------------------------------------------------------------
 // SWIFT layout written here: h-free comoving units with a-scale exponents.
-void write_swift(const std::string& path, bool with_nan) {
+void write_swift(const std::string& path, bool with_nan, std::size_t n_star = 0) {
   const std::size_t N = 64;
   h5::File f = h5::File::create(path);
   const auto& r = f.root();
@@ -236,7 +237,7 @@ void write_swift(const std::string& path, bool with_nan) {
   hs.write_attr<float>("Hydrogen ionization transition temperature", 2e4f);
   hs.write_attr<float>("Adiabatic index", 1.6666666f);
   const h5::Group hd = r.create_group("Header");
-  const std::vector<uint64_t> np = {N, N, 0, 0, 0, 0, 0};
+  const std::vector<uint64_t> np = {N, N, 0, 0, n_star, 0, 0};
   hd.write_attr_array<uint64_t>("NumPart_ThisFile", np);
   hd.write_attr_array<uint64_t>("NumPart_Total", np);
   const std::vector<double> box = {10, 10, 10};
@@ -279,6 +280,26 @@ void write_swift(const std::string& path, bool with_nan) {
       ds("Densities", rho, 1, -3, -3, 1, 0);
       ds("InternalEnergies", e, 1, -2, 2, 0, -2);
     }
+  }
+  if (n_star > 0) {  // stars (SWIFT names; no unit attributes: the standard exponents apply)
+    const h5::Group g = r.create_group("PartType4");
+    std::vector<double> x(3 * n_star, 1.0), v(3 * n_star, 0.0), m(n_star), a_b(n_star), m0(n_star), z(n_star);
+    std::vector<uint64_t> id(n_star);
+    for (std::size_t k = 0; k < n_star; ++k) {
+      x[3 * k] = 1.0 + 0.5 * double(k);
+      m[k] = 0.1 * double(k + 1);
+      m0[k] = m[k] + 0.1;
+      a_b[k] = 0.1 * double(k + 1);
+      z[k] = 0.01 * double(k + 1);
+      id[k] = 5000 + k;
+    }
+    g.write_dataset<double>("Coordinates", x, 3);
+    g.write_dataset<double>("Velocities", v, 3);
+    g.write_dataset<double>("Masses", m);
+    g.write_dataset<uint64_t>("ParticleIDs", id);
+    g.write_dataset<double>("BirthScaleFactors", a_b);
+    g.write_dataset<double>("InitialMasses", m0);
+    g.write_dataset<double>("MetalMassFractions", z);
   }
   f.close();
 }
@@ -924,4 +945,189 @@ TEST(LengthOptions, FileUnitsOrExplicitUnits) {
   Dataset noh = s;
   noh.has_hubble = false;
   EXPECT_NE(error_of([&] { parse_length(noh, "1Mpc/h", "--r200"); }).find("/h"), std::string::npos);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Stars and metallicity (issue 10): read from our snapshots (and the same file as a plain GADGET-4
+// file) and SWIFT files; stars count in M200 (direct sum) and enter no gas field.
+namespace {
+
+// Gas lattice (n^3) + DM + stars in a comoving GADGET-unit ISPH snapshot; gas Metallicity and
+// ElectronAbundance written when `radiative`.
+std::string write_isph_with_stars(const std::string& name, bool radiative) {
+  const int n = 4;
+  const double L = 1000;
+  Particles p;
+  p.resize({std::size_t(n * n * n), 8, 0, 0, 6, 0});
+  p.box.length = {L, L, L};
+  p.box.periodic = {true, true, true};
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> U(0, 1);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.x[i] = L * U(rng);
+    p.y[i] = L * U(rng);
+    p.z[i] = L * U(rng);
+    p.mass[i] = i < 64 ? 0.01 : i < 72 ? 0.1 : 0.003 + 0.001 * double(i - 72);
+    p.id[i] = 1000 - i;  // not in storage order
+    p.softening[i] = 1;
+  }
+  for (std::size_t i = 0; i < p.n_gas(); ++i) {
+    p.gas.rho[i] = 1e-4 * (1 + 0.1 * double(i % 7));
+    p.gas.h[i] = 100;
+    p.gas.entropy[i] = 1e7 * (1 + 0.03 * double(i));  // T ~ 5e6 .. 1.5e7 K
+    p.gas.metallicity[i] = 0.0005 * double(i % 40);
+    p.gas.electron_abundance[i] = 1.1 + 0.001 * double(i);
+  }
+  for (std::size_t k = 0; k < p.n_star(); ++k) {
+    p.stars.formation_time[k] = 0.1 + 0.1 * double(k);
+    p.stars.initial_mass[k] = 2 * p.mass[p.offset(4) + k];
+    p.stars.metallicity[k] = 0.01 + 0.001 * double(k);
+  }
+  SnapshotMeta m;
+  m.time = 0.8;
+  m.redshift = 0.25;
+  m.omega0 = 0.3;
+  m.omega_lambda = 0.7;
+  m.hubble_param = 0.7;
+  m.units = UnitSystem::gadget(0.7);
+  m.comoving = true;
+  m.flag_metals = m.flag_cooling = radiative;
+  const std::string path = (tmpdir() / name).string();
+  write_snapshot(path, p, m);
+  return path;
+}
+
+}  // namespace
+
+TEST(StarsLoad, IsphAndGadgetFilesWithStarsAndMetallicity) {
+  const std::string path = write_isph_with_stars("stars.hdf5", true);
+  const Particles raw = read_snapshot(path, nullptr);
+  const double h = 0.7;
+  auto check = [&](const Dataset& d, const char* what) {
+    SCOPED_TRACE(what);
+    ASSERT_EQ(d.particles.n_star(), 6u);
+    EXPECT_TRUE(d.has_star_formation_time && d.has_star_initial_mass && d.has_star_metallicity);
+    EXPECT_EQ(d.star_time_kind, "scale factor");
+    std::unordered_map<uint64_t, std::size_t> at;  // ID -> storage index in the raw file
+    for (std::size_t i = 0; i < raw.size(); ++i) at[raw.id[i]] = i;
+    const std::size_t o = d.particles.offset(4), o_raw = raw.offset(4);
+    for (std::size_t k = 0; k < 6; ++k) {
+      const std::size_t j = at.at(d.particles.id[o + k]) - o_raw;  // star index in the file
+      EXPECT_EQ(d.particles.stars.formation_time[k], raw.stars.formation_time[j]);
+      EXPECT_EQ(d.particles.stars.metallicity[k], raw.stars.metallicity[j]);
+      EXPECT_NEAR(d.particles.stars.initial_mass[k] / (raw.stars.initial_mass[j] * 1e10 / h), 1, 1e-12);
+      EXPECT_NEAR(d.particles.mass[o + k] / (raw.mass[o_raw + j] * 1e10 / h), 1, 1e-12);
+    }
+    ASSERT_EQ(d.metallicity.size(), 64u);
+    ASSERT_EQ(d.electron_abundance.size(), 64u);
+    for (std::size_t i = 0; i < 64; ++i) {
+      const std::size_t j = at.at(d.particles.id[i]);
+      EXPECT_EQ(d.metallicity[i], raw.gas.metallicity[j]);
+      EXPECT_EQ(d.electron_abundance[i], raw.gas.electron_abundance[j]);
+    }
+  };
+  check(load_dataset(path), "isph");
+  LoadOptions mo;
+  mo.morton_order = true;  // every type reordered: star fields and gas Z must follow their particle
+  check(load_dataset(path, mo), "isph, Morton order");
+  // The same file without the ISPH group is a plain GADGET-4 snapshot (unit attributes).
+  const std::string gpath = (tmpdir() / "stars_gadget.hdf5").string();
+  fs::copy_file(path, gpath, fs::copy_options::overwrite_existing);
+  {
+    const hid_t f = H5Fopen(gpath.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    H5Ldelete(f, "ISPH", H5P_DEFAULT);
+    H5Ldelete(f, "Units", H5P_DEFAULT);  // SWIFT's ICs group, which would make it a SWIFT file
+    H5Fclose(f);
+  }
+  const Dataset g = load_dataset(gpath, mo);
+  EXPECT_EQ(g.format, "gadget4");
+  check(g, "gadget4");
+  // An adiabatic snapshot (no Header flags): no gas Z or n_e, so T uses the ionisation rule.
+  const Dataset a = load_dataset(write_isph_with_stars("stars_adiabatic.hdf5", false));
+  EXPECT_TRUE(a.metallicity.empty());
+  EXPECT_TRUE(a.electron_abundance.empty());
+  EXPECT_EQ(a.particles.n_star(), 6u);
+}
+
+// The analysis' cooling rate uses each particle's own T_i and Z_i (paper Fig. 8):
+// Gamma_c,i = n_e,i n_t,i Lambda(T_i, Z_i) by hand from the loaded fields and the tables.
+TEST(StarsLoad, CoolingRateUsesEachParticlesMetallicity) {
+  Dataset d = load_dataset(write_isph_with_stars("stars_cooling.hdf5", true));
+  d.electron_abundance.clear();  // T from the ionisation rule, as in the by-hand formula below
+  const CoolingFunction cf(cooling_dir());
+  const auto T = temperature(d);
+  const auto G = cooling_rate(d, cf);
+  const double X = d.gas.X, rc = (cgs::Msun / std::pow(cgs::kpc, 3)) / cgs::m_p;
+  ASSERT_EQ(G.size(), d.n_gas());
+  int distinct = 0;
+  std::printf("T %.3g .. %.3g K\n", *std::min_element(T.begin(), T.end()), *std::max_element(T.begin(), T.end()));
+  for (std::size_t i = 0; i < d.n_gas(); ++i) {
+    const double rho = d.particles.gas.rho[i] * rc;
+    const double ne = rho * (X + (1 - X) / 2) * cf.electron_fraction(T[i]), nt = rho * (X + (1 - X) / 4);
+    EXPECT_NEAR(G[i] / (ne * nt * cf.lambda_norm(T[i], d.metallicity[i])), 1, 1e-12) << i;
+    distinct += cf.lambda_norm(T[i], d.metallicity[i]) != cf.lambda_norm(T[i], 0.0);
+  }
+  EXPECT_GT(distinct, 50);  // the metallicities matter
+}
+
+TEST(StarsLoad, SwiftStarFields) {
+  const std::string path = (tmpdir() / "swift_stars.hdf5").string();
+  write_swift(path, false, 3);
+  const Dataset d = load_dataset(path);
+  ASSERT_EQ(d.particles.n_star(), 3u);
+  EXPECT_EQ(d.star_time_kind, "scale factor");
+  EXPECT_EQ(d.particles.stars.formation_time, (std::vector<double>{0.1, 0.2, 0.30000000000000004}));
+  EXPECT_EQ(d.particles.stars.metallicity, (std::vector<double>{0.01, 0.02, 0.03}));
+  EXPECT_NEAR(d.particles.stars.initial_mass[1] / 0.3e10, 1, 1e-12);  // 1e10 Msun units, h-free
+  EXPECT_NEAR(d.particles.mass[d.particles.offset(4) + 2] / 0.30000000000000004e10, 1, 1e-12);
+  EXPECT_TRUE(d.metallicity.empty());  // the gas has no metal dataset in this file
+}
+
+// An NFW halo whose particles are half gas, a quarter DM, a quarter stars: M200 / M500 are
+// the direct sums of every type's mass within r200 / r500 (stars included: without them the
+// halo would be a quarter lighter), and the gas density recomputed by SPH summation ignores the stars.
+TEST(StarsLoad, StarsCountInM200AndNotInGasFields) {
+  double r200 = 0;
+  const Vec3 centre{5000, 5000, 5000};
+  Dataset nfw = nfw_dataset(1e15, 5, centre, 20000, &r200);
+  // Re-type: the second half (DM) is split into DM and stars.
+  const Particles& q = nfw.particles;
+  const std::size_t ng = q.n_gas(), nd = (q.size() - ng) / 2, ns = q.size() - ng - nd;
+  Dataset d = nfw;
+  d.particles.resize({ng, nd, 0, 0, ns, 0}, Storage::Analysis);
+  for (std::size_t i = 0; i < q.size(); ++i) d.particles.id[i] = i + 1;
+  const ClusterFrame f = find_cluster_frame(d);
+  double m200 = 0, m500 = 0, star200 = 0;
+  for (std::size_t i = 0; i < d.particles.size(); ++i) {
+    const double r = norm(d.particles.pos(i) - f.centre);
+    if (r < f.r200) m200 += d.particles.mass[i];
+    if (r < f.r500) m500 += d.particles.mass[i];
+    if (r < f.r200 && i >= d.particles.offset(4)) star200 += d.particles.mass[i];
+  }
+  std::printf("stars in r200: %.3g of M200 = %.4g Msun (direct sum %.4g); M500 %.4g (direct %.4g)\n", star200 / m200,
+              f.m200, m200, f.m500, m500);
+  EXPECT_NEAR(f.m200 / m200, 1, 1e-12);
+  EXPECT_NEAR(f.m500 / m500, 1, 1e-12);
+  EXPECT_GT(star200 / m200, 0.2);
+  EXPECT_NEAR(f.m200 / 1e15, 1, 0.03);
+  // Gas fields: the stars (here given the gas particles' positions, 10x their mass) change no
+  // gas density.
+  Dataset gas_only = d, with_stars = d;
+  for (std::size_t k = 0; k < std::min(ns, ng); ++k) {
+    const std::size_t s = with_stars.particles.offset(4) + k;
+    with_stars.particles.x[s] = d.particles.x[k];
+    with_stars.particles.y[s] = d.particles.y[k];
+    with_stars.particles.z[s] = d.particles.z[k];
+    with_stars.particles.mass[s] = 10 * d.particles.mass[k];
+  }
+  gas_only.particles.resize({ng, 0, 0, 0, 0, 0}, Storage::Analysis);  // the first ng: the same gas
+  for (Dataset* x : {&gas_only, &with_stars}) {
+    x->has_density = x->has_h = false;
+    x->internal_energy.assign(ng, 100.0);
+    ensure_density(*x);
+  }
+  ASSERT_EQ(with_stars.particles.gas.rho.size(), ng);
+  for (std::size_t i = 0; i < ng; i += 97) EXPECT_EQ(with_stars.particles.gas.rho[i], gas_only.particles.gas.rho[i]) << i;
+  EXPECT_EQ(temperature(with_stars).size(), ng);
 }

@@ -221,6 +221,63 @@ void fill_gas_derived(Dataset& d) {
     }
 }
 
+// The gas radiative datasets of any GADGET-layout file set where present (ours write them under
+// their Header flags): the metal mass fraction (GFM_Metallicity, Metallicity, SWIFT's
+// MetalMassFractions / SmoothedMetalMassFractions), the temperature, n_e / n_H.
+void read_gas_radiative(const io::ParticleFileSet& fs, Dataset& d, const LoadOptions& opt) {
+  if (d.n_gas() == 0) return;
+  auto first_of = [&](std::initializer_list<const char*> names, std::vector<double>& out) {
+    for (const char* cand : names)
+      if (auto v = fs.read<double>(0, cand)) {
+        if (opt.check_finite) check_finite_values(d.path, std::string("PartType0/") + cand, *v, 1);
+        out = std::move(*v);
+        return;
+      }
+  };
+  first_of({"GFM_Metallicity", "Metallicity", "MetalMassFractions", "SmoothedMetalMassFractions"}, d.metallicity);
+  first_of({"Temperatures", "Temperature"}, d.temperature_file);
+  first_of({"ElectronAbundance"}, d.electron_abundance);
+}
+
+// Star particles (PartType4) of GADGET-4 / SWIFT files: formation time (GADGET
+// StellarFormationTime or GFM_StellarFormationTime: the scale factor in comoving runs, the time
+// otherwise; SWIFT BirthScaleFactors, or BirthTimes in internal time units), initial mass
+// (InitialMass, GFM_InitialMass, SWIFT InitialMasses; converted like Masses) and metal mass
+// fraction (Metallicity, GFM_Metallicity, SWIFT MetalMassFractions /
+// SmoothedMetalMassFractions). What a file lacks is NaN, with its has_star_* flag false.
+void read_star_fields(const io::ParticleFileSet& fs, Dataset& d, const FileMeta& m, const LoadOptions& opt) {
+  constexpr int kStar = static_cast<int>(PartType::Star);
+  StarFields& st = d.particles.stars;
+  const std::size_t n = d.particles.n_star();
+  if (n == 0) return;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto first_of = [&](std::initializer_list<const char*> names, std::vector<double>& out) -> const char* {
+    for (const char* cand : names)
+      if (auto v = fs.read<double>(kStar, cand)) {
+        if (opt.check_finite) check_finite_values(d.path, std::string("PartType4/") + cand, *v, 1);
+        out = std::move(*v);
+        return cand;
+      }
+    out.assign(n, nan);
+    return nullptr;
+  };
+  const char* t = first_of({"StellarFormationTime", "GFM_StellarFormationTime", "BirthScaleFactors", "BirthTimes"},
+                           st.formation_time);
+  d.has_star_formation_time = t != nullptr;
+  d.star_time_kind = t == nullptr ? "" : std::string_view(t) == "BirthTimes" ? "time"
+                     : std::string_view(t) == "BirthScaleFactors" || m.comoving ? "scale factor" : "time";
+  if (const char* mi = first_of({"InitialMass", "GFM_InitialMass", "InitialMasses"}, st.initial_mass)) {
+    d.has_star_initial_mass = true;
+    const FieldSpec& masses = specs()[2];
+    double c = 1;
+    if (!fs.with_dataset(kStar, mi, [&](const Group& obj) { c = conversion(&obj, masses, m); }))
+      c = conversion(nullptr, masses, m);
+    for (double& x : st.initial_mass) x *= c;
+  }
+  d.has_star_metallicity =
+      first_of({"Metallicity", "GFM_Metallicity", "MetalMassFractions", "SmoothedMetalMassFractions"}, st.metallicity) != nullptr;
+}
+
 Dataset load_gadget_like(const std::string& path, bool swift, const LoadOptions& opt) {
   const io::ParticleFileSet fs(path);
   FileMeta m;
@@ -319,25 +376,8 @@ Dataset load_gadget_like(const std::string& path, bool swift, const LoadOptions&
     else
       ids_given = false;
   }
-  if (ng > 0)
-    for (const char* cand : {"GFM_Metallicity", "Metallicity", "MetalMassFractions", "SmoothedMetalMassFractions"})
-      if (auto z = fs.read<double>(0, cand)) {
-        if (opt.check_finite) check_finite_values(path, std::string("PartType0/") + cand, *z, 1);
-        d.metallicity = std::move(*z);
-        break;
-      }
-  if (ng > 0) {
-    for (const char* cand : {"Temperatures", "Temperature"})
-      if (auto t = fs.read<double>(0, cand)) {
-        if (opt.check_finite) check_finite_values(path, std::string("PartType0/") + cand, *t, 1);
-        d.temperature_file = std::move(*t);
-        break;
-      }
-    if (auto xe = fs.read<double>(0, "ElectronAbundance")) {
-      if (opt.check_finite) check_finite_values(path, "PartType0/ElectronAbundance", *xe, 1);
-      d.electron_abundance = std::move(*xe);
-    }
-  }
+  read_gas_radiative(fs, d, opt);
+  read_star_fields(fs, d, m, opt);
   if (!ids_given)
     for (std::size_t i = 0; i < p.size(); ++i) p.id[i] = i + 1;
   d.has_potential = have_pot;
@@ -383,6 +423,12 @@ Dataset load_isph(const std::string& path, const LoadOptions& opt) {
   d.has_potential = true;
   Particles& p = d.particles;
   const std::size_t ng = p.n_gas();
+  // Gas metallicity / n_e where the run wrote them (their Header flags); stars always carry theirs.
+  read_gas_radiative(io::ParticleFileSet(path), d, opt);
+  if (p.n_star() > 0) {
+    d.has_star_formation_time = d.has_star_initial_mass = d.has_star_metallicity = true;
+    d.star_time_kind = meta.comoving ? "scale factor" : "time";
+  }
   // u from the entropy A in code units, before any conversion (physical u; rho comoving in
   // comoving runs).
   d.internal_energy.resize(ng);
@@ -407,6 +453,7 @@ Dataset load_isph(const std::string& path, const LoadOptions& opt) {
       p.mass[i] *= M;
       p.potential[i] *= U / a;
     }
+    for (double& m0 : p.stars.initial_mass) m0 *= M;
     for (std::size_t i = 0; i < ng; ++i) {
       p.gas.h[i] *= L;
       p.gas.rho[i] *= M / (L * L * L);
@@ -415,7 +462,6 @@ Dataset load_isph(const std::string& path, const LoadOptions& opt) {
     p.box.length *= L;
     d.code_length = L;
   }
-  (void)opt;
   fill_gas_derived(d);
   return d;
 }

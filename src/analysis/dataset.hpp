@@ -46,6 +46,13 @@
 // A = (gamma-1) u / rho^(gamma-1) where both u and rho are known, `metallicity` (mass fraction)
 // from GFM_Metallicity / Metallicity / MetalMassFractions when present. The velocities are also
 // copied to gas.vpx/vpy/vpz (the hydro loops read the predicted velocities).
+// Stars (PartType4, issue 10): in the particles (their Masses count in every total mass, e.g.
+// M200/M500 of analysis/cluster.hpp; no gas field includes them) with particles.stars holding
+// the formation time (star_time_kind: "scale factor", or "time" in the units of `time`), the
+// initial mass (Msun, or code mass) and the metal mass fraction, from our snapshots, GADGET-4
+// (StellarFormationTime, InitialMass, Metallicity; GFM_* names) and SWIFT (BirthScaleFactors or
+// BirthTimes, InitialMasses, MetalMassFractions / SmoothedMetalMassFractions); NaN where the
+// file lacks one (has_star_* false).
 #include <optional>
 #include <string>
 #include <vector>
@@ -103,6 +110,9 @@ struct Dataset {
 
   std::vector<double> internal_energy; // per gas particle; empty when absent
   std::vector<double> metallicity;     // per gas particle, mass fraction Z; empty when absent
+  // Star fields of the file (particles.stars; NaN where absent).
+  bool has_star_formation_time = false, has_star_initial_mass = false, has_star_metallicity = false;
+  std::string star_time_kind;          // "scale factor" or "time" (units of `time`); "" without stars
   std::vector<double> temperature_file;    // the file's gas Temperature(s) in K; empty when absent
   std::vector<double> electron_abundance;  // the file's n_e / n_H (GADGET ElectronAbundance); empty when absent
   GasModel gas;                        // X and T_ionisation of the file (defaults where it does not say)
