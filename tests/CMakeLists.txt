@@ -32,12 +32,19 @@ isph_test(test_exact LIBS isph_core)
 isph_test(test_ics LIBS isph_ics)
 isph_test(test_tree LIBS isph_tree)
 isph_test(test_io LIBS isph_io)
+isph_test(test_particles LIBS isph_core)
 # yt 4.1.4 (Debian's /usr/bin/python3) loads a snapshot written by test_io's YtFixture test.
 add_test(NAME yt_write_snapshot COMMAND test_io --gtest_filter=YtFixture.WriteLattice)
 set_tests_properties(yt_write_snapshot PROPERTIES FIXTURES_SETUP yt_snapshot)
 add_test(NAME yt_load_snapshot
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/yt_load.py ${PROJECT_BINARY_DIR}/yt_test_snapshot.hdf5)
 set_tests_properties(yt_load_snapshot PROPERTIES FIXTURES_REQUIRED yt_snapshot TIMEOUT 600)
+# ... and a radiative snapshot with stars (PartType4) and the gas Metallicity / ElectronAbundance.
+add_test(NAME yt_write_stars_snapshot COMMAND test_io --gtest_filter=YtFixture.WriteWithStars)
+set_tests_properties(yt_write_stars_snapshot PROPERTIES FIXTURES_SETUP yt_stars_snapshot)
+add_test(NAME yt_load_stars
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/yt_load_stars.py ${PROJECT_BINARY_DIR}/yt_stars_snapshot.hdf5)
+set_tests_properties(yt_load_stars PROPERTIES FIXTURES_REQUIRED yt_stars_snapshot TIMEOUT 600)
 isph_test(test_engine LIBS isph_integrate)
 isph_test(test_hydro LIBS isph_hydro)
 isph_test(test_spectrum LIBS isph_analysis)
