@@ -79,7 +79,7 @@ isph_module(io        DIRS io                DEPS isph_core isph_hdf5)
 isph_module(cosmology DIRS cosmology         DEPS isph_core GSL::gsl)
 # Radiative gas physics of Sect. 2.4 (cooling, star formation, supernova feedback): the source
 # terms of eq. (21) and the star particles, shared by the engine and the analysis.
-isph_module(physics   DIRS physics           DEPS isph_core)
+isph_module(physics   DIRS physics           DEPS isph_tree)
 isph_module(gravity   DIRS gravity           DEPS isph_tree isph_fftw)
 isph_module(ics       DIRS ics               DEPS isph_hydro isph_cosmology isph_io isph_fftw GSL::gsl)
 isph_module(integrate DIRS integrate external DEPS isph_physics isph_hydro isph_gravity isph_cosmology isph_io isph_ics)

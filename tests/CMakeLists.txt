@@ -46,6 +46,8 @@ add_test(NAME yt_load_stars
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/yt_load_stars.py ${PROJECT_BINARY_DIR}/yt_stars_snapshot.hdf5)
 set_tests_properties(yt_load_stars PROPERTIES FIXTURES_REQUIRED yt_stars_snapshot TIMEOUT 600)
 isph_test(test_engine LIBS isph_integrate)
+# Cooling, star formation and feedback in the engine (issue 10).
+isph_test(test_radiative LIBS isph_integrate)
 isph_test(test_hydro LIBS isph_hydro)
 isph_test(test_spectrum LIBS isph_analysis)
 isph_test(test_filters LIBS isph_analysis)

@@ -12,7 +12,7 @@ namespace isph::integrate {
 namespace {
 const char* kHeader =
     "time,kinetic,thermal,potential,total,momentum_x,momentum_y,momentum_z,"
-    "angular_momentum_x,angular_momentum_y,angular_momentum_z\n";
+    "angular_momentum_x,angular_momentum_y,angular_momentum_z,radiated,feedback,thermal_to_stars,conserved\n";
 }
 
 void EnergyLog::open(const std::string& path, bool restart, double t_restart) {
@@ -36,9 +36,10 @@ void EnergyLog::open(const std::string& path, bool restart, double t_restart) {
 
 void EnergyLog::write(const EnergyRow& r) {
   if (!f_) return;
-  std::fprintf(f_, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", r.time,
-               r.kinetic, r.thermal, r.potential, r.total(), r.momentum.x, r.momentum.y,
-               r.momentum.z, r.angular_momentum.x, r.angular_momentum.y, r.angular_momentum.z);
+  std::fprintf(f_, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+               r.time, r.kinetic, r.thermal, r.potential, r.total(), r.momentum.x, r.momentum.y,
+               r.momentum.z, r.angular_momentum.x, r.angular_momentum.y, r.angular_momentum.z, r.radiated,
+               r.feedback, r.thermal_to_stars, r.conserved());
   std::fflush(f_);
 }
 

@@ -31,6 +31,7 @@ void Simulation::compute_forces(std::span<const uint32_t> active_gas,
       } else {
         gas_tree_.refit();
       }
+      gas_tree_tick_ = ti_current_;
       gas_tree_updates_ += active_gas.size();
     }
     predict_gas(active_gas);  // the targets' predicted A enters their pressure
@@ -93,6 +94,7 @@ void Simulation::compute_forces(std::span<const uint32_t> active_gas,
     }
     com = {cx / m, cy / m, cz / m};
   }
+  if (sources_) hydro_acc_.resize(active_all.size());
   // Hydro set the gas accelerations; everything else starts from zero. Self-gravity and
   // external fields add; the potential is the sum of both.
   for (std::size_t k = 0; k < active_all.size(); ++k) {
@@ -106,6 +108,7 @@ void Simulation::compute_forces(std::span<const uint32_t> active_gas,
       p_.ax[i] *= ex.a;
       p_.ay[i] *= ex.a;
       p_.az[i] *= ex.a;
+      if (sources_) hydro_acc_[k] = p_.acc(i);  // a star split off this particle feels the rest only
     }
     if (grav_) {
       p_.ax[i] += grav_acc_[k].x;

@@ -105,8 +105,10 @@ void Simulation::close_kick(std::span<const uint32_t> active_all) {
   const auto t = phases_.scope("kick/drift");
   const std::size_t ng = p_.n_gas();
   const double amin = ip_.min_entropy;
-  std::vector<uint32_t> act_gas;
-  std::vector<double> dts;
+  std::vector<uint32_t>& act_gas = kicked_gas_;
+  std::vector<double>& dts = kicked_gas_dt_;
+  act_gas.clear();
+  dts.clear();
   for (uint32_t i : active_all) {
     const double t0 = static_cast<double>(p_.ti_begin[i]), t1 = static_cast<double>(p_.ti_end[i]);
     const double tm = 0.5 * (t0 + t1);

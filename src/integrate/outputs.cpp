@@ -66,6 +66,11 @@ EnergyRow Simulation::energy() const {
   r.potential = ep + self_gravity_energy();
   r.momentum = {px, py, pz};
   r.angular_momentum = {lx, ly, lz};
+  if (sources_) {
+    r.radiated = sources_->budget().radiated;
+    r.feedback = sources_->budget().feedback;
+    r.thermal_to_stars = sources_->budget().thermal_to_stars;
+  }
   return r;
 }
 
@@ -89,6 +94,19 @@ void Simulation::write_snapshot(int index) {
   meta.max_bins = timeline_.max_bins;
   meta.t_begin = timeline_.t_begin;
   meta.gamma = hp_.gamma;
+  if (sources_) {
+    meta.flag_cooling = sources_->cooling();
+    meta.flag_sfr = sources_->star_formation();
+    meta.flag_metals = true;
+    meta.flag_feedback = sources_->feedback();
+    const physics::SourceBudget& b = sources_->budget();
+    meta.radiated_energy = b.radiated;
+    meta.feedback_energy = b.feedback;
+    meta.metals_produced = b.metals_produced;
+    meta.stellar_mass_formed = b.stellar_mass_formed;
+    meta.stars_formed = b.stars_formed;
+    meta.thermal_to_stars = b.thermal_to_stars;
+  }
   p_.time = meta.time;
   const std::string path = snapshot_path(index);
   isph::write_snapshot(path, p_, meta);

@@ -3,6 +3,7 @@
 //   kick_drift.cpp      open_kick, drift_to_next, close_kick (and the on-demand gas prediction)
 //   force_assembly.cpp  compute_forces: hydro (src/hydro) + self-gravity + external + vacuum term
 //   time_steps.cpp      assign_time_steps: the criteria and the Saitoh & Makino (2009) limiter
+//   sources.cpp         apply_sources: the source terms of physics/ (cooling, SF, feedback)
 //   expansion.cpp       a(t), H(a) and the kick/drift integrals (static runs: a = 1, H = 0)
 //   outputs.cpp         energy.csv, snapshots, progress lines
 #include <spdlog/spdlog.h>
@@ -21,11 +22,16 @@ void Simulation::step() {
   collect_active();                         // the particles whose step ends now
   compute_forces(active_gas_, active_all_); // at the new positions
   close_kick(active_all_);                  // v, A of the active particles: to the step end
+  apply_sources();                          // cooling, star formation, feedback (src/physics)
   ++step_;
   log_hydro_warnings();
   // New steps are assigned (and a due reorder done) before outputs, so that a snapshot holds
   // exactly the state the next step starts from: restarts are bit-identical.
-  if (ti_current_ < timeline_.ti_end) assign_time_steps(active_all_, false);
+  if (ti_current_ < timeline_.ti_end) {
+    assign_time_steps(active_all_, false);
+    wake_heated();                          // feedback-heated gas: a step for its new sound speed
+  }
+  convert_gas_to_stars();                   // the last star generations (moves particles)
   maybe_reorder();
   last_step_ = timeline_.dt_of(ti_current_ - ti_prev);
 }

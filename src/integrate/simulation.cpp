@@ -120,6 +120,7 @@ void Simulation::setup_params() {
                                                      std::vector<double>{0.0, 1.0, 2.0});
   }
   gp_ = gravity::GravityParams::from_config(cfg_);
+  sources_ = physics::SourceTerms::from_config(cfg_, units_, hp_.gamma, hp_.kernel, hp_.neighbours);
   if (cfg_.get_float("hydro.alpha_min") > cfg_.get_float("hydro.alpha_max"))
     cfg_.fail("hydro.alpha_min", "must not exceed hydro.alpha_max");
   // run.threads is applied by the caller (the command line: isph run): a library does not set
@@ -273,6 +274,7 @@ void Simulation::start_from_ics(InitialConditions ics) {
     p_.ti_end[i] = 0;
   }
   ti_pred_.assign(ng, ti_current_);
+  if (sources_) sources_->initialise(p_, ics.has_metallicity, expansion().a);
   compute_forces(all_gas, all);
   for (std::size_t i = 0; i < ng; ++i) g.div_v_old[i] = g.div_v[i];
   assign_time_steps(all, true);
@@ -312,6 +314,16 @@ void Simulation::start_from_restart(Particles p, const SnapshotMeta& meta) {
   timeline_.ti_end = static_cast<int64_t>(n0) * timeline_.ticks_per_bin0();
   ti_current_ = meta.ti_current;
   step_ = meta.step;
+  if (sources_) {
+    physics::SourceBudget b;
+    b.radiated = meta.radiated_energy;
+    b.feedback = meta.feedback_energy;
+    b.metals_produced = meta.metals_produced;
+    b.stellar_mass_formed = meta.stellar_mass_formed;
+    b.stars_formed = meta.stars_formed;
+    b.thermal_to_stars = meta.thermal_to_stars;
+    sources_->set_budget(b);
+  }
   ti_pred_.assign(p_.n_gas(), ti_current_);  // a snapshot holds every gas particle predicted to now
   if (ti_current_ >= timeline_.ti_end)
     cfg_.fail("run.t_end", "the restart snapshot is already at or past t_end");

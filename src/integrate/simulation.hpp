@@ -23,6 +23,7 @@
 #include "integrate/phases.hpp"
 #include "integrate/timeline.hpp"
 #include "io/snapshot.hpp"
+#include "physics/source_terms.hpp"
 #include "tree/octree.hpp"
 
 namespace spdlog {
@@ -88,6 +89,9 @@ class Simulation {
   void step();
   void collect_active();  // active_all_, active_gas_: the particles whose step ends now
   void maybe_reorder();
+  void apply_sources();         // sources.cpp
+  void convert_gas_to_stars();  // sources.cpp
+  void wake_heated();           // sources.cpp: shorter steps for inactive gas heated by feedback
   void log_hydro_warnings();
   void compute_forces(std::span<const uint32_t> active_gas, std::span<const uint32_t> active_all);
   void open_kick();
@@ -96,6 +100,7 @@ class Simulation {
   void predict_all_gas();
   void close_kick(std::span<const uint32_t> active_all);
   void assign_time_steps(std::span<const uint32_t> active_all, bool initial);
+  void shorten_step(uint32_t j, int bin);  // an inactive gas particle's step ends at the next boundary of bin
   double particle_timestep(std::size_t i) const;
   void write_snapshot(int index);
   void maybe_outputs(bool force_final);
@@ -157,6 +162,13 @@ class Simulation {
   int64_t snap_ticks_ = 0;             // snapshot spacing in ticks (0: only t_end)
   double next_energy_time_ = 0;
   std::vector<uint32_t> active_all_, active_gas_;  // of the current step
+  std::vector<uint32_t> kicked_gas_;               // close_kick: the active gas (= active_gas_) and
+  std::vector<double> kicked_gas_dt_;              // the physical length of the step each ended
+  // Radiative physics (src/physics; null when cooling, star formation and feedback are off).
+  std::unique_ptr<physics::SourceTerms> sources_;
+  std::vector<Vec3> hydro_acc_;                    // hydro part of a per active particle (sources_ only)
+  physics::SourceResult pending_;                  // conversions left for convert_gas_to_stars
+  int64_t gas_tree_tick_ = -1;                     // tick of the gas tree's positions
   double last_step_ = 0;                           // the last step's length (timeline units)
   Phases phases_;
   std::chrono::steady_clock::time_point wall_start_;

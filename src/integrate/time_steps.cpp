@@ -121,24 +121,28 @@ void Simulation::assign_time_steps(std::span<const uint32_t> active_all, bool in
           need[j] = std::max(need[j], req);
         }
     }
-    for (uint32_t j : woken_) {
-      const int64_t s = timeline_.step_ticks(need[j]);
-      const int64_t te = (ti_current_ / s + 1) * s;
-      if (te >= p_.ti_end[j]) continue;
-      // The opening half-kick went to the old step's midpoint; take back the part beyond the new one.
-      const double mid_new = 0.5 * static_cast<double>(p_.ti_begin[j] + te),
-                   mid_old = 0.5 * static_cast<double>(p_.ti_begin[j] + p_.ti_end[j]);
-      const double undo = kick_factor(mid_new, mid_old), undo_a = entropy_kick_factor(mid_new, mid_old);
-      p_.vx[j] -= p_.ax[j] * undo;
-      p_.vy[j] -= p_.ay[j] * undo;
-      p_.vz[j] -= p_.az[j] * undo;
-      p_.gas.entropy[j] -= p_.gas.dentropy_dt[j] * undo_a;
-      p_.ti_end[j] = te;
-      p_.time_bin[j] = static_cast<int8_t>(need[j]);
-    }
+    for (uint32_t j : woken_) shorten_step(j, need[j]);
     for (uint32_t j : woken_) need[j] = -1;
   }
   for (uint32_t i : nl_owner_) pos_in_list[i] = -1;
+}
+
+void Simulation::shorten_step(uint32_t j, int bin) {
+  // The step of an inactive gas particle ends early, at the next boundary of `bin` after now;
+  // the opening half-kick went to the old step's midpoint: the part beyond the new one is taken
+  // back.
+  const int64_t s = timeline_.step_ticks(bin);
+  const int64_t te = (ti_current_ / s + 1) * s;
+  if (te >= p_.ti_end[j]) return;
+  const double mid_new = 0.5 * static_cast<double>(p_.ti_begin[j] + te),
+               mid_old = 0.5 * static_cast<double>(p_.ti_begin[j] + p_.ti_end[j]);
+  const double undo = kick_factor(mid_new, mid_old), undo_a = entropy_kick_factor(mid_new, mid_old);
+  p_.vx[j] -= p_.ax[j] * undo;
+  p_.vy[j] -= p_.ay[j] * undo;
+  p_.vz[j] -= p_.az[j] * undo;
+  p_.gas.entropy[j] -= p_.gas.dentropy_dt[j] * undo_a;
+  p_.ti_end[j] = te;
+  p_.time_bin[j] = static_cast<int8_t>(bin);
 }
 
 }  // namespace isph::integrate

@@ -314,6 +314,12 @@ void write_snapshot(const std::string& path, const Particles& pc, const Snapshot
     is.write_attr<double>("gamma", meta.gamma);
     is.write_attr<double>("particles_time", p.time);
     is.write_attr<uint64_t>("next_particle_id", p.next_id);
+    is.write_attr<double>("radiated_energy", meta.radiated_energy);
+    is.write_attr<double>("feedback_energy", meta.feedback_energy);
+    is.write_attr<double>("metals_produced", meta.metals_produced);
+    is.write_attr<double>("stellar_mass_formed", meta.stellar_mass_formed);
+    is.write_attr<double>("stars_formed", meta.stars_formed);
+    is.write_attr<double>("thermal_to_stars", meta.thermal_to_stars);
     is.write_attr_string("unit_system", u.name);
     is.write_attr<double>("unit_length_cm", u.length_cm);
     is.write_attr<double>("unit_mass_g", u.mass_g);
@@ -407,6 +413,15 @@ Particles read_snapshot(const std::string& path, SnapshotMeta* meta_out, Storage
   p.resize(counts, storage);
   p.time = is.read_attr<double>("particles_time");
   if (is.has_attr("next_particle_id")) p.next_id = is.read_attr<uint64_t>("next_particle_id");
+  auto budget = [&](const char* name, double& v) {
+    if (is.has_attr(name)) v = is.read_attr<double>(name);
+  };
+  budget("radiated_energy", meta.radiated_energy);
+  budget("feedback_energy", meta.feedback_energy);
+  budget("metals_produced", meta.metals_produced);
+  budget("stellar_mass_formed", meta.stellar_mass_formed);
+  budget("stars_formed", meta.stars_formed);
+  budget("thermal_to_stars", meta.thermal_to_stars);
   const auto per = is.read_attr_array<int32_t>("periodic");
   const auto len = is.read_attr_array<double>("box_length");
   if (per.size() != 3 || len.size() != 3) is.fail("attribute periodic", "periodic/box_length must have 3 entries");

@@ -49,6 +49,10 @@ struct SnapshotMeta {
   // (cooling with Z, or metal enrichment). read_snapshot returns the file's flags.
   bool flag_cooling = false, flag_sfr = false, flag_metals = false, flag_feedback = false;
   bool header_flag(std::string_view name) const;  // "Flag_Cooling" etc.; false for other names
+  // Cumulative budgets of the radiative source terms (physics/source_terms.hpp: SourceBudget),
+  // ISPH group attributes, so that a restart continues energy.csv's columns.
+  double radiated_energy = 0, feedback_energy = 0, metals_produced = 0, stellar_mass_formed = 0, stars_formed = 0;
+  double thermal_to_stars = 0;
   // Additional Header attributes (name -> doubles), e.g. "ZoomCentre" of zoom-in ICs, "Omega_b".
   std::vector<std::pair<std::string, std::vector<double>>> extra_header;
 };
