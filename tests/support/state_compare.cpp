@@ -6,9 +6,16 @@
 
 namespace isph::testsupport {
 
+namespace {
+// "Masses", "gas Metallicity", "star Metallicity": names are unique per owner only.
+std::string label(const ParticleField& f) {
+  return f.owner == FieldOwner::All ? std::string(f.name) : std::string(field_owner_name(f.owner)) + " " + f.name;
+}
+}  // namespace
+
 std::string first_difference(const Particles& a, const Particles& b, bool all_fields) {
-  if (a.size() != b.size() || a.n_gas() != b.n_gas())
-    return "sizes " + std::to_string(a.size()) + " != " + std::to_string(b.size());
+  if (a.size() != b.size() || a.count != b.count)
+    return "sizes " + std::to_string(a.size()) + " != " + std::to_string(b.size()) + " (or the counts per type differ)";
   // Every field of the registry that a snapshot stores (the whole dynamical state), or all.
   Particles& pa = const_cast<Particles&>(a);  // the registry's accessors are non-const; only read
   Particles& pb = const_cast<Particles&>(b);
@@ -21,14 +28,14 @@ std::string first_difference(const Particles& a, const Particles& b, bool all_fi
         const auto& u = column_of<T>(f, pa, c);
         const auto& v = column_of<T>(f, pb, c);
         if (u.size() != v.size()) {
-          d = std::string(f.name) + ": allocated " + std::to_string(u.size()) + " != " + std::to_string(v.size());
+          d = label(f) + ": allocated " + std::to_string(u.size()) + " != " + std::to_string(v.size());
           return;
         }
         for (std::size_t i = 0; i < u.size(); ++i)
           if (!(u[i] == v[i]) && !(u[i] != u[i] && v[i] != v[i])) {  // NaN == NaN here
             std::ostringstream o;
             o.precision(17);
-            o << f.name << "[" << i << "]" << (f.ncomp > 1 ? "." + std::to_string(c) : "") << ": "
+            o << label(f) << "[" << i << "]" << (f.ncomp > 1 ? "." + std::to_string(c) : "") << ": "
               << +u[i] << " != " << +v[i];
             d = o.str();
             return;

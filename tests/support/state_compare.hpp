@@ -8,8 +8,9 @@
 namespace isph::testsupport {
 
 // Bit-for-bit comparison of two particle states (restart and thread-count tests): every field of
-// the registry that snapshots store (core/particle_fields.hpp). Empty when equal, else the first
-// difference ("Coordinates[12].0: 0.5 != 0.5000001"). all_fields: the derived scratch fields too.
+// the registry that snapshots store (core/particle_fields.hpp: common, gas and star fields) and the
+// counts per type. Empty when equal, else the first difference ("Coordinates[12].0: 0.5 !=
+// 0.5000001", "star Metallicity[3]: ..."). all_fields: the derived scratch fields too.
 std::string first_difference(const Particles& a, const Particles& b, bool all_fields = false);
 
 }  // namespace isph::testsupport
