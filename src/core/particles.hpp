@@ -107,7 +107,7 @@ struct ParticleMoves {
 };
 
 // What Particles::resize allocates. Simulation: every field of the engine. Analysis: positions,
-// velocities, masses, potential, IDs and gas h, rho, entropy, alpha (about 100 bytes per gas particle
+// velocities, masses, potential, IDs, gas h, rho, entropy, alpha and the star fields (about 100 bytes per gas particle
 // instead of about 340), for loading snapshots to analyse them.
 enum class Storage { Simulation, Analysis };
 
