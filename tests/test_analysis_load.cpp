@@ -952,8 +952,8 @@ TEST(LengthOptions, FileUnitsOrExplicitUnits) {
 // file) and SWIFT files; stars count in M200 (direct sum) and enter no gas field.
 namespace {
 
-// Gas lattice (n^3) + DM + stars in a comoving GADGET-unit ISPH snapshot; gas Metallicity and
-// ElectronAbundance written when `radiative`.
+// Gas (4^3 random positions) + DM + stars in a comoving GADGET-unit ISPH snapshot; gas
+// Metallicity and ElectronAbundance (with their Header flags) when `radiative`.
 std::string write_isph_with_stars(const std::string& name, bool radiative) {
   const int n = 4;
   const double L = 1000;
@@ -975,6 +975,7 @@ std::string write_isph_with_stars(const std::string& name, bool radiative) {
     p.gas.rho[i] = 1e-4 * (1 + 0.1 * double(i % 7));
     p.gas.h[i] = 100;
     p.gas.entropy[i] = 1e7 * (1 + 0.03 * double(i));  // T ~ 5e6 .. 1.5e7 K
+    if (!radiative) continue;  // an adiabatic run: no Z, no n_e
     p.gas.metallicity[i] = 0.0005 * double(i % 40);
     p.gas.electron_abundance[i] = 1.1 + 0.001 * double(i);
   }

@@ -276,37 +276,46 @@ TEST(Snapshot, RoundTripAllTypesRectangularBoxBitExact) {
 }
 
 // Without the Header flags (an adiabatic run) the radiative gas fields are not written (yt and our
-// analysis would read an ElectronAbundance of 0 as neutral gas) and read back as 0.
-TEST(Snapshot, RadiativeFieldsOnlyUnderTheirHeaderFlags) {
+// analysis would read an ElectronAbundance of 0 as neutral gas) and read back as 0; a flagged
+// field that holds values is written even without its flag, so a restart loses nothing.
+TEST(Snapshot, RadiativeFieldsUnderTheirHeaderFlags) {
   const std::string path = (test_dir() / "flags.hdf5").string();
   Particles p = random_particles({6, 2, 0, 0, 3, 0}, cube(1, true), 8, /*radiative=*/true);
+  p.gas.electron_abundance.assign(6, 0.0);  // no cooling
+  p.gas.sfr.assign(6, 0.0);                 // no star formation
   SnapshotMeta m;
-  m.flag_metals = true;  // cooling with a metallicity, no star formation
+  m.flag_metals = true;  // a metallicity, no cooling, no star formation
   write_snapshot(path, p, m);
   {
     const h5::File f = h5::File::open_read(path);
     const h5::Group g0 = f.root().open_group("PartType0");
     EXPECT_TRUE(g0.has("Metallicity"));
-    for (const char* name : {"StarFormationRate", "ElectronAbundance", "InitialMass"}) EXPECT_FALSE(g0.has(name)) << name;
+    EXPECT_FALSE(g0.has("StarFormationRate"));
+    EXPECT_FALSE(g0.has("ElectronAbundance"));
+    EXPECT_TRUE(g0.has("InitialMass"));  // not all 0: written without Flag_Sfr
     EXPECT_TRUE(f.root().open_group("PartType4").has("StellarFormationTime"));  // stars: always
     const h5::Group h = f.root().open_group("Header");
     EXPECT_EQ(h.read_attr<int32_t>("Flag_Metals"), 1);
     EXPECT_EQ(h.read_attr<int32_t>("Flag_Cooling"), 0);
+    EXPECT_EQ(h.read_attr<int32_t>("Flag_Sfr"), 0);
     EXPECT_EQ(h.read_attr<int32_t>("Flag_StellarAge"), 1);
   }
   SnapshotMeta r;
   const Particles q = read_snapshot(path, &r);
   EXPECT_TRUE(r.flag_metals);
   EXPECT_FALSE(r.flag_cooling || r.flag_sfr || r.flag_feedback);
-  EXPECT_EQ(q.gas.metallicity, p.gas.metallicity);
-  EXPECT_EQ(q.stars.formation_time, p.stars.formation_time);
   EXPECT_EQ(q.gas.electron_abundance, std::vector<double>(6, 0.0));
-  EXPECT_EQ(q.gas.sfr, std::vector<double>(6, 0.0));
-  // With the unwritten fields zeroed the state is the same bit for bit.
-  p.gas.electron_abundance.assign(6, 0.0);
-  p.gas.sfr.assign(6, 0.0);
-  p.gas.initial_mass.assign(6, 0.0);
   expect_same_particles(p, q);
+  // Nothing radiative at all: no such datasets.
+  const Particles a = random_particles({6, 2, 0, 0, 0, 0}, cube(1, true), 10);
+  write_snapshot(path, a, SnapshotMeta{});
+  {
+    const h5::File f = h5::File::open_read(path);
+    for (const char* name : {"Metallicity", "StarFormationRate", "ElectronAbundance", "InitialMass"})
+      EXPECT_FALSE(f.root().open_group("PartType0").has(name)) << name;
+    EXPECT_EQ(f.root().open_group("Header").read_attr<int32_t>("Flag_StellarAge"), 0);
+  }
+  expect_same_particles(a, read_snapshot(path, nullptr));
 }
 
 // A restart after star formation: spawned and converted stars (new IDs, rotated star arrays)

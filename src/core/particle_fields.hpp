@@ -46,11 +46,11 @@ struct ParticleField {
   bool analysis;      // allocated by Storage::Analysis (the analysis' lean storage)
   void* (*column)(Particles&, int comp);  // the std::vector<T> of component `comp`
   double scale = 1;   // stored value = value * scale (exact powers of two, so restarts stay exact)
-  // GADGET Header flag ("Flag_Cooling", "Flag_Sfr", "Flag_Metals") that says the field is in a
-  // snapshot: written only when the run sets that flag (SnapshotMeta), read back only when the
-  // file's flag is 1 (else left zero). nullptr: always written. The radiative gas fields carry
-  // one, so that adiabatic snapshots hold no ElectronAbundance of 0 (which yt, like our analysis,
-  // would take for neutral gas) and no metallicity the run never used.
+  // GADGET Header flag ("Flag_Cooling", "Flag_Sfr", "Flag_Metals") tied to the field: written
+  // when the run sets that flag (SnapshotMeta), or when any value is non-zero (nothing is lost, so
+  // restarts stay exact); read back when the file has the dataset (else left 0). nullptr: always
+  // written. The radiative gas fields carry one, so that adiabatic snapshots hold no
+  // ElectronAbundance of 0 (which yt, like our analysis, would take for neutral gas).
   const char* header_flag = nullptr;
 };
 

@@ -101,6 +101,15 @@ void read_field(const Group& g, const FieldDef& f, Particles& p, std::size_t off
 }
 
 using io::type_group;
+
+// Whether every component of a double field is 0 (the flagged radiative fields are doubles).
+bool all_zero(const FieldDef& f, Particles& p) {
+  if (f.kind != FieldKind::F64) return false;
+  for (int c = 0; c < f.ncomp; ++c)
+    for (double v : *static_cast<std::vector<double>*>(f.column(p, c)))
+      if (v != 0) return false;
+  return true;
+}
 using Header = io::GadgetHeader;
 const auto read_header = io::read_gadget_header;
 
@@ -331,7 +340,8 @@ void write_snapshot(const std::string& path, const Particles& pc, const Snapshot
       const Group g = root.create_group(type_group(k));
       for (const FieldDef& fd : particle_fields()) {
         if (!field_in_type(fd, k) || !fd.snapshot) continue;
-        if (fd.header_flag && !meta.header_flag(fd.header_flag)) continue;
+        // A flagged field without its flag only when it holds something (restarts stay exact).
+        if (fd.header_flag && !meta.header_flag(fd.header_flag) && all_zero(fd, p)) continue;
         const std::size_t o = field_index_of_type(fd, p, k);
         dispatch_kind(fd.kind, [&](auto tag) { write_field<decltype(tag)>(g, fd, p, o, n, meta); });
       }
@@ -420,7 +430,7 @@ Particles read_snapshot(const std::string& path, SnapshotMeta* meta_out, Storage
     const Group g = f.root().open_group(type_group(k));
     for (const FieldDef& fd : particle_fields()) {
       if (!field_in_type(fd, k) || !fd.snapshot) continue;
-      if (fd.header_flag && !meta.header_flag(fd.header_flag)) continue;  // not in the file: stays 0
+      if (fd.header_flag && !g.has(fd.name)) continue;  // not written (all 0): stays 0
       const std::size_t o = field_index_of_type(fd, p, k);
       dispatch_kind(fd.kind, [&](auto tag) { read_field<decltype(tag)>(g, fd, p, o, n); });
       if (fd.kind == FieldKind::F64 && !static_cast<std::vector<double>*>(fd.column(p, 0))->empty())

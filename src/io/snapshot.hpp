@@ -10,9 +10,9 @@
 //   InternalEnergy, Entropy, ViscosityAlpha, VelocityDivergence, VelocityCurl (N,3), Omega,
 //   EntropyRate, Pressure, SoundSpeed, VelocityDivergenceOld, BalsaraFactor, SignalVelocity,
 //   ViscosityAlphaLocal, ISPHInverseTau (N,6: xx xy xz yy yz zz), ISPHFallback (uint8),
-//   ConductionRate, and under their Header flags (SnapshotMeta::flag_*): Metallicity
-//   (Flag_Metals), StarFormationRate and InitialMass (Flag_Sfr), ElectronAbundance
-//   (Flag_Cooling); PartType4 also StellarFormationTime, InitialMass, Metallicity (always; and
+//   ConductionRate, and under their Header flags (SnapshotMeta::flag_*; also without the flag
+//   when not all 0): Metallicity (Flag_Metals), StarFormationRate and InitialMass (Flag_Sfr),
+//   ElectronAbundance (Flag_Cooling); PartType4 also StellarFormationTime, InitialMass, Metallicity (always; and
 //   Header Flag_StellarAge = 1 when there are stars). The list is the field registry
 //   (core/particle_fields.cpp).
 #include <cstdint>
@@ -43,10 +43,11 @@ struct SnapshotMeta {
   bool comoving = false;
   double gamma = 5.0 / 3.0;  // adiabatic index: InternalEnergy = A rho^(gamma-1) / (gamma-1)
   // GADGET Header flags, written as Flag_Cooling, Flag_Sfr, Flag_Metals, Flag_Feedback. Each also
-  // says whether the gas fields tied to it (ParticleField::header_flag) are in the file: a run
-  // sets flag_cooling with cooling on (ElectronAbundance), flag_sfr with star formation
-  // (StarFormationRate, gas InitialMass), flag_metals whenever the gas metallicity is used
-  // (cooling with Z, or metal enrichment). read_snapshot returns the file's flags.
+  // puts the gas fields tied to it (ParticleField::header_flag) in the file (which otherwise holds
+  // them only when not all 0): a run sets flag_cooling with cooling on (ElectronAbundance),
+  // flag_sfr with star formation (StarFormationRate, gas InitialMass), flag_metals whenever the
+  // gas metallicity is used (cooling with Z, or metal enrichment). read_snapshot returns the
+  // file's flags.
   bool flag_cooling = false, flag_sfr = false, flag_metals = false, flag_feedback = false;
   bool header_flag(std::string_view name) const;  // "Flag_Cooling" etc.; false for other names
   // Additional Header attributes (name -> doubles), e.g. "ZoomCentre" of zoom-in ICs, "Omega_b".
