@@ -268,7 +268,8 @@ void read_star_fields(const io::ParticleFileSet& fs, Dataset& d, const FileMeta&
                      : std::string_view(t) == "BirthScaleFactors" || m.comoving ? "scale factor" : "time";
   if (const char* mi = first_of({"InitialMass", "GFM_InitialMass", "InitialMasses"}, st.initial_mass)) {
     d.has_star_initial_mass = true;
-    const FieldSpec& masses = specs()[2];
+    const FieldSpec& masses = *std::find_if(specs().begin(), specs().end(),
+                                            [](const FieldSpec& f) { return std::string_view(f.key) == "Masses"; });
     double c = 1;
     if (!fs.with_dataset(kStar, mi, [&](const Group& obj) { c = conversion(&obj, masses, m); }))
       c = conversion(nullptr, masses, m);

@@ -99,7 +99,9 @@ void move_fields(Particles& p, FieldOwner owner, std::size_t from, std::size_t t
   }
 }
 
-// Resizes every allocated field of `owner` to n.
+// Resizes every allocated field of `owner` to n. Growth reserves n/16 (at least 1024) more, so
+// a run of spawns costs O(1) copies per spawn with 6% spare memory, not std::vector's doubling
+// of every array at the first spawn.
 void resize_fields(Particles& p, FieldOwner owner, std::size_t n) {
   for (const ParticleField& f : particle_fields()) {
     if (f.owner != owner) continue;
@@ -107,7 +109,9 @@ void resize_fields(Particles& p, FieldOwner owner, std::size_t n) {
       using T = decltype(t);
       for (int c = 0; c < f.ncomp; ++c) {
         auto& v = column_of<T>(f, p, c);
-        if (!v.empty() || n == 0) v.resize(n, T{});
+        if (v.empty() && n > 0) continue;  // not allocated (Storage::Analysis)
+        if (n > v.capacity()) v.reserve(n + std::max<std::size_t>(1024, n / 16));
+        v.resize(n, T{});
       }
     });
   }
