@@ -104,6 +104,10 @@ set_tests_properties(test_cli_halos PROPERTIES TIMEOUT 600)
 add_test(NAME test_cli_swift
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_swift.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_cli_swift PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+# Stars and gas metallicity from ICs through `isph run`, kept in snapshots, restart bit-identical.
+add_test(NAME test_cli_stars
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_stars.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_cli_stars PROPERTIES TIMEOUT 300)
 # The DM-only zoom chain end to end: box ICs -> comoving run -> halos -> zoom ICs -> zoom run -> halos.
 add_test(NAME test_cli_zoom_chain
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_zoom_chain.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
