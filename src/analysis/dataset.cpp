@@ -320,7 +320,6 @@ Dataset load_gadget_like(const std::string& path, bool swift, const LoadOptions&
   p.time = m.time;
 
   const double hh = m.comoving ? m.h : 1.0;
-  const std::size_t ng = counts[0];
   bool have_pot = p.size() > 0, ids_given = true;
   for (int k = 0; k < kNumTypes; ++k) {
     const std::size_t n = counts[k], off = p.offset(k);
