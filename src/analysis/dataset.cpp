@@ -268,7 +268,8 @@ void read_star_fields(const io::ParticleFileSet& fs, Dataset& d, const FileMeta&
                      : std::string_view(t) == "BirthScaleFactors" || m.comoving ? "scale factor" : "time";
   if (const char* mi = first_of({"InitialMass", "GFM_InitialMass", "InitialMasses"}, st.initial_mass)) {
     d.has_star_initial_mass = true;
-    const FieldSpec& masses = specs()[2];
+    const FieldSpec& masses = *std::find_if(specs().begin(), specs().end(),
+                                            [](const FieldSpec& f) { return std::string_view(f.key) == "Masses"; });
     double c = 1;
     if (!fs.with_dataset(kStar, mi, [&](const Group& obj) { c = conversion(&obj, masses, m); }))
       c = conversion(nullptr, masses, m);
@@ -319,7 +320,6 @@ Dataset load_gadget_like(const std::string& path, bool swift, const LoadOptions&
   p.time = m.time;
 
   const double hh = m.comoving ? m.h : 1.0;
-  const std::size_t ng = counts[0];
   bool have_pot = p.size() > 0, ids_given = true;
   for (int k = 0; k < kNumTypes; ++k) {
     const std::size_t n = counts[k], off = p.offset(k);
