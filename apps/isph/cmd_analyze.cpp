@@ -7,6 +7,7 @@
 //   shocks        Appendix A shock finder (HDF5: Mach, flag)
 //   profiles      radial profiles, eqs. (40)-(46) (CSV)           --filter --bins
 //   power-ratios  Pi_3 = log10(P_3 / P_0), Sect. 3 (CSV)          --aperture
+//   summary       frame + S0, cool-core flag, stellar / cold fractions (CSV, as frame.csv)
 //   cluster       the whole chain into a directory                 --methods --grid --bins
 // Common: --center x,y,z and --r200 R override the cluster frame; --density file|recompute;
 // --threads N. Lengths (--center, --r200, --size, --aperture) are plain numbers in the file's own
@@ -43,6 +44,13 @@ void add_common(CLI::App* s, Options& o, bool dir_out = false) {
   s->add_option("--cooling-tables", o.cooling_tables,
                 "directory of the Sutherland & Dopita (1993) CIE tables, for cooling rates and the power ratios' "
                 "X-ray emission (default: $ISPH_COOLING_DIR)");
+  s->add_option("--metallicity", o.metallicity,
+                "metal mass fraction Z of the cooling function where the snapshot has no gas metallicity "
+                "(0 = primordial; the file's per-particle Z otherwise)")
+      ->capture_default_str();
+  s->add_option("--cold-temperature", o.cold_temperature,
+                "cold gas below this T (K), or star-forming: left out of S0, counted in f_cold_500")
+      ->capture_default_str();
   s->add_flag("!--no-static-potential", o.static_potential,
               "do not add the run's static external potential as mass tracers (ISPH snapshots)");
 }
@@ -99,6 +107,12 @@ isph::app::Registrar reg([](CLI::App& app) {
     add_common(s, *o);
     s->add_option("--aperture", o->aperture, "aperture radius, file length units or with a unit (default r500)");
     isph::app::set_runner(s, runner("power-ratios"));
+  }
+  {
+    auto* s = an_cmd->add_subcommand("summary", "cluster frame, central entropy S0, cool-core flag, M_star / cold-gas "
+                                                "fractions within r500 (the frame.csv of `cluster`)");
+    add_common(s, *o);
+    isph::app::set_runner(s, runner("summary"));
   }
   {
     auto* s = an_cmd->add_subcommand("cluster", "the whole per-cluster chain into --out DIR");

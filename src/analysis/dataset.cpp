@@ -237,6 +237,7 @@ void read_gas_radiative(const io::ParticleFileSet& fs, Dataset& d, const LoadOpt
   first_of({"GFM_Metallicity", "Metallicity", "MetalMassFractions", "SmoothedMetalMassFractions"}, d.metallicity);
   first_of({"Temperatures", "Temperature"}, d.temperature_file);
   first_of({"ElectronAbundance"}, d.electron_abundance);
+  first_of({"StarFormationRate", "StarFormationRates", "GFM_StarFormationRate"}, d.star_formation_rate);
 }
 
 // Star particles (PartType4) of GADGET-4 / SWIFT files: formation time (GADGET
@@ -520,7 +521,7 @@ void sort_along_morton_curve(Dataset& d) {
     p.permute(o, perm);
     if (k != 0) continue;
     std::vector<double> tmp(n);
-    for (auto* v : {&d.internal_energy, &d.metallicity, &d.temperature_file, &d.electron_abundance}) {
+    for (auto* v : {&d.internal_energy, &d.metallicity, &d.temperature_file, &d.electron_abundance, &d.star_formation_rate}) {
       if (v->size() != n) continue;
       for (std::size_t i = 0; i < n; ++i) tmp[i] = (*v)[perm[i]];
       v->swap(tmp);

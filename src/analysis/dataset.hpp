@@ -44,7 +44,8 @@
 // Gas fields: gas.h and gas.rho where the file has them (flags has_h/has_density), internal
 // energy u per gas particle in `internal_energy` ((km/s)^2, or code units), gas.entropy
 // A = (gamma-1) u / rho^(gamma-1) where both u and rho are known, `metallicity` (mass fraction)
-// from GFM_Metallicity / Metallicity / MetalMassFractions when present. The velocities are also
+// from GFM_Metallicity / Metallicity / MetalMassFractions when present (else gas.default_metallicity
+// for the cooling function), the sign of the star-formation rate (StarFormationRate(s)) when present. The velocities are also
 // copied to gas.vpx/vpy/vpz (the hydro loops read the predicted velocities).
 // Stars (PartType4, issue 10): in the particles (their Masses count in every total mass, e.g.
 // M200/M500 of analysis/cluster.hpp; no gas field includes them) with particles.stars holding
@@ -75,6 +76,10 @@ UnitSystem physical_units();
 struct GasModel {
   double X = 0.76;              // hydrogen mass fraction
   double T_ionisation = 1e4;    // K, H ionisation transition temperature
+  // Metal mass fraction Z of the cooling function where the file has no gas metallicity
+  // (Dataset::metallicity empty): 0 = primordial, as the engine's cooling.metallicity default;
+  // `isph analyze --metallicity Z` sets it.
+  double default_metallicity = 0;
   double mu_neutral() const { return eos::mu_neutral(X); }
   double mu_ionised() const { return eos::mu_ionised(X); }
 };
@@ -115,6 +120,9 @@ struct Dataset {
   std::string star_time_kind;          // "scale factor" or "time" (units of `time`); "" without stars
   std::vector<double> temperature_file;    // the file's gas Temperature(s) in K; empty when absent
   std::vector<double> electron_abundance;  // the file's n_e / n_H (GADGET ElectronAbundance); empty when absent
+  // The file's gas star-formation rate (StarFormationRate, SWIFT StarFormationRates; file units,
+  // only its sign is used: > 0 = star-forming, analysis/core_summary.hpp); empty when absent.
+  std::vector<double> star_formation_rate;
   GasModel gas;                        // X and T_ionisation of the file (defaults where it does not say)
   // Kernel of the file's smoothing lengths: support H per file h (SWIFT "Kernel gamma"; 2 for
   // GADGET and ours, whose SmoothingLength is H) and the file's kernel name (SWIFT "Kernel function").

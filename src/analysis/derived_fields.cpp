@@ -179,7 +179,7 @@ std::vector<double> cooling_rate(const Dataset& d, const physics::CoolingFunctio
     const double rho = d.particles.gas.rho[i] * rc;
     const double ne = rho * (g.X + (1 - g.X) / 2) * c.electron_fraction(T[i]);
     const double nt = rho * (g.X + (1 - g.X) / 4);
-    G[i] = ne * nt * c.lambda_norm(T[i], metals ? d.metallicity[i] : 0.0);
+    G[i] = ne * nt * c.lambda_norm(T[i], metals ? d.metallicity[i] : g.default_metallicity);
   }
   return G;
 }

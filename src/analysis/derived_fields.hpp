@@ -13,7 +13,8 @@
 //   S   = k_B T / n_e^(2/3) in keV cm^2 (the paper's entropy, Sect. 4.1 before eq. 39).
 //   Gamma_c = n_e n_t Lambda_norm(T, Z), n_e scaled by the table's ionisation fraction at T
 //         (physics/cooling/cooling_function.hpp), erg cm^-3 s^-1; t_cool = (3/2) (n_e + n_t) k_B T / Gamma_c in s (+inf
-//         where Gamma_c = 0). Metallicity from the Dataset where present, primordial otherwise.
+//         where Gamma_c = 0). Z_i = the Dataset's per-particle metallicity where the file has one, else
+//         GasModel::default_metallicity (0, primordial, unless --metallicity).
 //   div v, curl v: hydro::compute_gradients (GradientScheme::Integral, the simulation's ISPH
 //         estimator) on symmetric lists within zeta h; gradients of the PECULIAR velocity (the
 //         Hubble flow 3 H(z) is not added), in km/s/kpc.

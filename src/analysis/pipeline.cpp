@@ -15,6 +15,7 @@
 
 #include "analysis/pipeline.hpp"
 #include "analysis/cluster.hpp"
+#include "analysis/core_summary.hpp"
 #include "physics/cooling/cooling_function.hpp"
 #include "analysis/dataset.hpp"
 #include "analysis/derived_fields.hpp"
@@ -61,6 +62,7 @@ struct Ctx {
   std::string L, V;  // unit names: length, velocity
   int threads = 0;
   std::string cooling_tables;  // --cooling-tables (empty: $ISPH_COOLING_DIR)
+  double cold_temperature = 1e5;  // --cold-temperature (K)
   std::optional<an::ShockResult> shocks;  // computed once when needed
   isph::tree::Octree gas_tree;
   bool fields_ready = false;
@@ -157,7 +159,13 @@ void load(Ctx& c, const Options& o, const std::string& command) {
   lo.morton_order = true;
   if (o.density != "file" && o.density != "recompute")
     throw Error("--density must be file or recompute, not '" + o.density + "'");
+  if (!(o.metallicity >= 0 && o.metallicity < 1))
+    throw Error("--metallicity must be a metal mass fraction in [0, 1), got " + num(o.metallicity));
+  if (!(o.cold_temperature > 0 && std::isfinite(o.cold_temperature)))
+    throw Error("--cold-temperature must be a positive temperature in K, got " + num(o.cold_temperature));
   c.d = an::load_dataset(o.snapshot, lo);
+  c.d.gas.default_metallicity = o.metallicity;
+  c.cold_temperature = o.cold_temperature;
   if (c.d.n_gas() == 0) throw Error(o.snapshot + ": the snapshot has no gas particles (PartType0 empty)");
   c.L = c.d.dimensionless ? "code length" : "kpc";
   c.V = c.d.dimensionless ? "code velocity" : "km/s";
@@ -241,6 +249,10 @@ void load(Ctx& c, const Options& o, const std::string& command) {
                                ? std::string("none (no InternalEnergy in the file)")
                                : "the file's internal energy u per gas particle (P = (gamma - 1) rho u); gamma = " +
                                      num(c.d.gamma));
+  pv.add("metallicity", !c.d.metallicity.empty()
+                            ? std::string("the file's per-particle gas metallicity Z_i (cooling rates, X-ray emission)")
+                            : "no gas metallicity in the file: Z = " + num(o.metallicity) +
+                                  " for every particle (--metallicity; 0 = primordial)");
   pv.add("units", c.d.dimensionless ? std::string("dimensionless (G = 1)") : std::string("physical: kpc, Msun, km/s"));
   pv.add("time", c.d.time, c.d.time_kind + (c.d.format == "swift" && c.d.cosmological ? " (internal units)" : ""));
   if (c.d.cosmological) {
@@ -636,18 +648,27 @@ void write_profiles(Ctx& c, const Options& o, const std::string& out, const an::
     vy[i] = given->vmean_y[k];
     vz[i] = given->vmean_z[k];
   }
-  std::vector<double> cool;
+  std::vector<double> cool, T, ne;
+  std::vector<uint8_t> hot;
+  double rate_cgs = 0;
   auto prov = c.prov;
   if (!c.d.dimensionless) {
+    // Per-particle T_i, n_e,i and the hot-gas flag: the S column (hot-gas K(r), core_summary.hpp).
+    T = an::temperature(c.d);
+    ne = an::electron_density(c.d);
+    hot = an::hot_gas_flags(c.d, T, c.cold_temperature);
     try {
       const std::string dir = isph::physics::cooling_tables_dir(c.cooling_tables);
       const isph::physics::CoolingFunction cf(dir);
+      // Gamma_c,i = n_e n_I Lambda(T_i, Z_i) of each particle (Sect. 5.1.3, Fig. 8).
       cool = an::cooling_rate(c.d, cf);
       // erg cm^-3 s^-1 -> Msun (km/s)^2 kpc^-3 per (kpc / (km/s))
       const auto& u = c.d.units;
       const double code = u.energy_erg() / (u.length_cm * u.length_cm * u.length_cm) / u.time_s();
       for (double& x : cool) x /= code;
-      prov.add("cooling", "Sutherland & Dopita (1993) CIE, " + dir);
+      rate_cgs = code;
+      prov.add("cooling", "Sutherland & Dopita (1993) CIE, " + dir +
+                              "; Gamma_c = shell mean of the SPH interpolation of n_e,i n_I,i Lambda(T_i, Z_i)");
     } catch (const isph::Error& e) {
       std::fprintf(stderr, "  profiles: no cooling rates (%s); t_cool columns are NaN\n", e.what());
       prov.add("cooling", "none");
@@ -660,6 +681,11 @@ void write_profiles(Ctx& c, const Options& o, const std::string& out, const an::
   in.vmean_y = vy;
   in.vmean_z = vz;
   if (!cool.empty()) in.cooling_rate = cool;
+  if (!T.empty()) {
+    in.temperature = T;
+    in.electron_density = ne;
+    in.hot = hot;
+  }
   in.filter_masked = masked;
   in.centre = c.fr.centre;
   in.bulk_velocity = Vec3{0, 0, 0};  // velocities are already in the cluster frame
@@ -671,6 +697,10 @@ void write_profiles(Ctx& c, const Options& o, const std::string& out, const an::
                        ? c.fr.rho_crit
                        : c.fr.m200 / (4.0 / 3.0 * std::numbers::pi * std::pow(c.fr.r200, 3)) / 200.0;
   pp.units.G = c.d.units.G;
+  if (!c.d.dimensionless) {
+    pp.units.rate_volume_cgs = rate_cgs;  // 0 without the tables: no Gamma_c_cgs column
+    pp.units.time_gyr = rate_cgs > 0 ? c.d.units.time_s() / isph::cgs::Gyr : 0;
+  }
   pp.n_bins = o.bins;
   pp.gamma = c.d.gamma;
   if (!c.d.dimensionless && c.d.has_hubble) pp.hubble_H0 = 0.1 * c.d.hubble;  // km/s/kpc
@@ -685,6 +715,9 @@ void write_profiles(Ctx& c, const Options& o, const std::string& out, const an::
   prov.add("profile_units", "r/r200; velocities/sigma200; densities/rho_c; energy densities/(rho_c sigma200^2); "
                             "rates/(rho_c sigma200^3/r200); times/(r200/sigma200); see analysis/profiles.hpp");
   prov.add("rho_c", pp.units.rho_c, c.d.dimensionless ? "code density" : "Msun/kpc^3");
+  if (!T.empty())
+    prov.add("S", "hot-gas entropy k_B T(r) / n_e(r)^(2/3) in keV cm^2: T, n_e interpolated over the gas with T >= " +
+                      num(c.cold_temperature) + " K and no star formation (analysis/core_summary.hpp)");
   std::vector<an::CsvColumn> cols;
   for (const auto& col : R.columns) cols.push_back({col.name, col.unit.empty() ? "-" : col.unit, col.values});
   an::write_csv(out, prov, cols);
@@ -780,9 +813,46 @@ void write_power_ratios(Ctx& c, const Options& o, const std::string& out) {
               out.c_str());
 }
 
+// The per-cluster summary (core_summary.hpp): S0, the cool-core flag, stellar / gas / cold-gas
+// masses within r500; printed once.
+an::CoreSummary summary_of(Ctx& c) {
+  an::CoreSummaryParams sp;
+  sp.cold_temperature = c.cold_temperature;
+  sp.kernel = c.d.kernel;
+  const auto s = an::core_summary(c.d, c.fr, sp);
+  const char* M = c.d.dimensionless ? "code mass" : "Msun";
+  std::printf("  summary: S0 = K(%.3g r500 = %.4g %s) = %.4g keV cm^2 -> %s; within r500: M_star = %.4g %s "
+              "(f_star = M_star/M500 = %.4g), M_gas = %.4g %s (f_gas = %.4g), cold gas (T < %.3g K or SFR > 0) "
+              "%.4g of the gas%s%s\n",
+              sp.s0_radius_r500, s.r_s0, c.L.c_str(), s.S0,
+              s.cool_core == 1 ? "cool core (S0 < 60 keV cm^2)" : s.cool_core == 0 ? "non-cool core" : "cool core unknown",
+              s.m_star_500, M, s.f_star_500, s.m_gas_500, M, s.f_gas_500, sp.cold_temperature, s.f_cold_500,
+              s.note.empty() ? "" : "; ", s.note.c_str());
+  std::fflush(stdout);
+  return s;
+}
+
 void write_frame(Ctx& c, const std::string& out) {
   const auto& f = c.fr;
-  an::write_csv(out, c.prov,
+  const auto s = summary_of(c);
+  double s500 = std::nan("");
+  if (!c.d.dimensionless && std::isfinite(f.m500) && f.m500 > 0) {
+    try {
+      s500 = an::s500_keV_cm2(c.d, f.m500);
+    } catch (const isph::Error&) {
+      // no Omega_b or h in the file: S0/S500 stays NaN
+    }
+  }
+  auto prov = c.prov;
+  prov.add("S0", "central entropy K = k_B T / n_e^(2/3) of the hot gas at r = 0.01 r500 (Rasia et al. 2015), "
+                 "T, n_e interpolated over gas with T >= " + num(c.cold_temperature) +
+                     " K and no star formation on a 40 x 40 shell (analysis/core_summary.hpp)");
+  prov.add("cool_core", "1 when S0 < 60 keV cm^2 (Sect. 5.1; Cavagnolo et al. 2009), 0 otherwise, -1 unknown");
+  prov.add("fractions", "within r500: f_star_500 = M_star / M500, f_gas_500 = M_gas / M500 (M500: all types), "
+                        "f_cold_500 = M_cold / M_gas, cold = T < " + num(c.cold_temperature) + " K or SFR > 0");
+  if (!s.note.empty()) prov.add("summary_note", s.note);
+  const std::string M = c.d.dimensionless ? "code mass" : "Msun";
+  an::write_csv(out, prov,
                 {{"r200", c.L, {f.r200}},
                  {"m200", c.d.dimensionless ? "code mass" : "Msun", {f.m200}},
                  {"r500", c.L, {f.r500}},
@@ -798,7 +868,23 @@ void write_frame(Ctx& c, const std::string& out) {
                           : c.d.dimensionless ? "code time" : "file time (" + c.d.time_kind + ")", {c.d.time}},
                  {"scale_factor", "-", {c.d.a}},
                  {"redshift", "-", {c.d.redshift}},
-                 {"cosmic_time", "Gyr", {c.d.cosmic_time_gyr}}});
+                 {"cosmic_time", "Gyr", {c.d.cosmic_time_gyr}},
+                 {"S0", "keV cm^2", {s.S0}},
+                 {"S0_radius", c.L, {s.r_s0}},
+                 {"T_S0", "K", {s.T_s0}},
+                 {"n_e_S0", "cm^-3", {s.n_e_s0}},
+                 {"S500", "keV cm^2", {s500}},
+                 {"S0_S500", "-", {s.S0 / s500}},
+                 {"cool_core", "-", {double(s.cool_core)}},
+                 {"m_gas_500", M, {s.m_gas_500}},
+                 {"m_star_500", M, {s.m_star_500}},
+                 {"m_cold_500", M, {s.m_cold_500}},
+                 {"f_gas_500", "-", {s.f_gas_500}},
+                 {"f_star_500", "-", {s.f_star_500}},
+                 {"f_cold_500", "-", {s.f_cold_500}},
+                 {"n_star_500", "-", {double(s.n_star_500)}},
+                 {"n_cold_500", "-", {double(s.n_cold_500)}}});
+  std::printf("  wrote %s\n", out.c_str());
 }
 
 int run_cluster(Ctx& c, const Options& o) {
@@ -863,6 +949,7 @@ void run_analysis(const std::string& command, const AnalysisOptions& o) {
   else if (command == "shocks") write_shocks(c, o.out);
   else if (command == "profiles") write_profiles(c, o, o.out);
   else if (command == "power-ratios") write_power_ratios(c, o, o.out);
+  else if (command == "summary") write_frame(c, o.out);
   else if (command == "cluster") run_cluster(c, o);
   else throw Error("unknown analysis command '" + command + "'");
 }

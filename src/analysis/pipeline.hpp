@@ -18,6 +18,11 @@ struct AnalysisOptions {
   // Directory of the Sutherland & Dopita (1993) tables (cooling-rate columns, power ratios' X-ray
   // emission). Empty: $ISPH_COOLING_DIR; neither: those outputs are NaN / an error saying so.
   std::string cooling_tables;
+  // Metal mass fraction of the cooling function for snapshots without gas metallicity (0 =
+  // primordial); the file's per-particle Z otherwise (derived_fields.hpp).
+  double metallicity = 0;
+  // Cold gas: T below this (K) or star-forming (core_summary.hpp); not part of S0's hot gas.
+  double cold_temperature = 1e5;
   // spectrum
   int grid = 128;
   std::string size;
@@ -35,7 +40,7 @@ struct AnalysisOptions {
   bool static_potential = true;
 };
 
-// Runs `command` (spectrum | structure | filter | shocks | profiles | power-ratios | cluster) on
+// Runs `command` (spectrum | structure | filter | shocks | profiles | power-ratios | summary | cluster) on
 // o.snapshot and writes o.out (a file; a directory for "cluster"). Throws isph::Error on bad input.
 void run_analysis(const std::string& command, const AnalysisOptions& o);
 

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "analysis/derived_fields.hpp"
 #include "hydro/hydro.hpp"
 
 namespace isph::analysis {
@@ -135,6 +136,65 @@ void interpolate_at_points(const Particles& p, const tree::Octree& gas_tree,
       }
     }
   });
+}
+
+// ---- shells and the hot-gas entropy -----------------------------------------------------------
+
+void append_shell_points(const Box& box, const Vec3& centre, double r, int n_mu, int n_phi, std::vector<Vec3>& out) {
+  for (int a = 0; a < n_mu; ++a) {
+    const double mu = -1.0 + (a + 0.5) * 2.0 / n_mu, st = std::sqrt(1 - mu * mu);
+    for (int c = 0; c < n_phi; ++c) {
+      const double ph = (c + 0.5) * 2.0 * std::numbers::pi / n_phi;
+      Vec3 x = centre + r * Vec3{st * std::cos(ph), st * std::sin(ph), mu};
+      for (int k = 0; k < 3; ++k) x[k] = box.wrap(x[k], k);
+      out.push_back(x);
+    }
+  }
+}
+
+ShellEntropy hot_gas_entropy(const Particles& p, const tree::Octree& gas_tree, const Vec3& centre,
+                             std::span<const double> radii, std::span<const double> T,
+                             std::span<const double> n_e, std::span<const uint8_t> hot,
+                             kernels::KernelKind kernel, int n_mu, int n_phi) {
+  const std::size_t n = p.n_gas();
+  if (T.size() != n || n_e.size() != n || hot.size() != n)
+    throw std::invalid_argument("hot_gas_entropy: T, n_e and hot must have one value per gas particle");
+  if (n_mu < 1 || n_phi < 1) throw std::invalid_argument("hot_gas_entropy: bad shell points");
+  // Fields hot_j T_j, hot_j n_e,j, hot_j: their unnormalised sums, divided by the third, give the
+  // hot-normalised interpolation.
+  std::vector<double> hT(n), hn(n), h1(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    h1[j] = hot[j] ? 1.0 : 0.0;
+    hT[j] = hot[j] ? T[j] : 0.0;
+    hn[j] = hot[j] ? n_e[j] : 0.0;
+  }
+  const int npts = n_mu * n_phi;
+  std::vector<Vec3> pts;
+  pts.reserve(radii.size() * std::size_t(npts));
+  for (double r : radii) append_shell_points(p.box, centre, r, n_mu, n_phi, pts);
+  const double* fields[3] = {hT.data(), hn.data(), h1.data()};
+  std::vector<double> v;
+  interpolate_at_points(p, gas_tree, pts, std::span<const double* const>(fields, 3), kernel, false, v);
+  ShellEntropy out;
+  const std::size_t np = pts.size();
+  for (std::size_t b = 0; b < radii.size(); ++b) {
+    double sT = 0, sn = 0;
+    int cnt = 0;
+    for (int q = 0; q < npts; ++q) {
+      const std::size_t k = b * std::size_t(npts) + std::size_t(q);
+      const double w = v[2 * np + k];
+      if (!(w > 0)) continue;  // no hot particle reaches this point
+      sT += v[k] / w;
+      sn += v[np + k] / w;
+      ++cnt;
+    }
+    const double Tm = cnt ? sT / cnt : kNaN, nm = cnt ? sn / cnt : kNaN;
+    out.T.push_back(Tm);
+    out.n_e.push_back(nm);
+    out.K.push_back(cnt && nm > 0 ? entropy_keV_cm2(Tm, nm) : kNaN);
+    out.n_points.push_back(cnt);
+  }
+  return out;
 }
 
 // ---- RadialProfiles --------------------------------------------------------------------------
@@ -304,17 +364,9 @@ RadialProfiles radial_profiles(const Particles& p, const tree::Octree& gas_tree,
     out.r_hi.push_back(hi * U.r200);
   }
   const int npts = par.n_mu * par.n_phi;
-  std::vector<Vec3> pts(std::size_t(nb) * npts);
-  for (int b = 0; b < nb; ++b)
-    for (int a = 0; a < par.n_mu; ++a) {
-      const double mu = -1.0 + (a + 0.5) * 2.0 / par.n_mu, st = std::sqrt(1 - mu * mu);
-      for (int c = 0; c < par.n_phi; ++c) {
-        const double ph = (c + 0.5) * 2.0 * std::numbers::pi / par.n_phi;
-        Vec3 x = in.centre + rb[b] * Vec3{st * std::cos(ph), st * std::sin(ph), mu};
-        for (int k = 0; k < 3; ++k) x[k] = p.box.wrap(x[k], k);
-        pts[std::size_t(b) * npts + a * par.n_phi + c] = x;
-      }
-    }
+  std::vector<Vec3> pts;
+  pts.reserve(std::size_t(nb) * npts);
+  for (int b = 0; b < nb; ++b) append_shell_points(p.box, in.centre, rb[b], par.n_mu, par.n_phi, pts);
   // Filter fields: with a mask, multiplied by the unmasked indicator u_j, and u_j interpolated too
   // (the normalisation of the unmasked sum, see ProfileInputs::filter_masked).
   std::vector<double> unm, dvm, lm, vbm;
@@ -461,6 +513,23 @@ RadialProfiles radial_profiles(const Particles& p, const tree::Octree& gas_tree,
   add("t_ff", "time", tff);
   add("t_ff_rho", "time", tffr);
   add("Fr", "1", Fr);
+  // Physical companions: Gamma_c in erg cm^-3 s^-1 (Fig. 8), t_cool in Gyr (Fig. 16), and the
+  // hot-gas entropy K(r) = k_B T / n_e^(2/3) in keV cm^2 (Fig. 1; the S0 of core_summary.hpp).
+  if (U.rate_volume_cgs > 0) {
+    std::vector<double> g = mean[Cool];
+    for (double& x : g) x *= U.rate_volume_cgs;
+    out.columns.push_back({"Gamma_c_cgs", "erg cm^-3 s^-1", g});
+  }
+  if (U.time_gyr > 0) {
+    std::vector<double> t = tc;
+    for (double& x : t) x *= U.time_gyr;
+    out.columns.push_back({"t_cool_Gyr", "Gyr", t});
+  }
+  if (!in.temperature.empty()) {
+    const auto S = hot_gas_entropy(p, gas_tree, in.centre, rb, in.temperature, in.electron_density, in.hot,
+                                   par.kernel, par.n_mu, par.n_phi);
+    out.columns.push_back({"S", "keV cm^2", S.K});
+  }
   return out;
 }
 

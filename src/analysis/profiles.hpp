@@ -89,6 +89,9 @@ struct ProfileUnits {
   double r200 = 1, sigma200 = 1, rho_c = 1;
   double G = 1;                 // gravitational constant in code units
   double entropy_unit = 1;      // entropy column = A / entropy_unit
+  // Physical companions (0: not written): erg cm^-3 s^-1 per code rate per volume (column
+  // Gamma_c_cgs, the cooling rate of Fig. 8 in cgs) and Gyr per code time (t_cool_Gyr, Fig. 16).
+  double rate_volume_cgs = 0, time_gyr = 0;
 };
 
 struct ProfileInputs {
@@ -98,6 +101,10 @@ struct ProfileInputs {
   // volume Gamma_c,i = n_e n_I Lambda(T) (code units).
   std::span<const double> vmean_x, vmean_y, vmean_z;
   std::span<const double> cooling_rate;
+  // Optional (empty: no S column): per gas particle T (K), n_e (cm^-3) and the hot-gas flag of
+  // hot_gas_entropy; they give the column S = k_B T(r) / n_e(r)^(2/3) of the hot gas in keV cm^2.
+  std::span<const double> temperature, electron_density;
+  std::span<const uint8_t> hot;
   // Optional filter mask (one per gas particle, 1 = masked): particles without a filter value
   // (th-ns removed particles, gas outside the filter cube). When given, the filter fields dv, l
   // and vbar are interpolated from the unmasked particles only, normalised by their own weights,
@@ -143,6 +150,26 @@ struct RadialProfiles {
 // interpolation but are not required). M(<r) uses all particles of p.
 RadialProfiles radial_profiles(const Particles& p, const tree::Octree& gas_tree,
                                const ProfileInputs& in, const ProfileParams& par);
+
+// The n_mu x n_phi points of one spherical shell of radius r about `centre` (Sect. 5.1.4: uniform in
+// cos(theta) and phi, bin centres), wrapped into periodic boxes; appended to `out`.
+void append_shell_points(const Box& box, const Vec3& centre, double r, int n_mu, int n_phi, std::vector<Vec3>& out);
+
+// The entropy K(r) = k_B T(r) / n_e(r)^(2/3) (keV cm^2, the paper's S, Sect. 5.1 before eq. 39) of the
+// HOT gas on spherical shells: at each shell point T and n_e are the SPH interpolations normalised
+// over the hot particles only, f(x) = sum_{j hot} V_j f_j W_j / sum_{j hot} V_j W_j (V_j = m_j/rho_j),
+// T(r) and n_e(r) are their means over the shell points that some hot particle reaches, and K follows
+// from those means (the observers' K from deprojected T and n_e profiles). hot[j] = 0 leaves
+// particle j out (cold or star-forming gas: analysis/core_summary.hpp). T in K, n_e in cm^-3, one
+// per gas particle. NaN where no hot particle reaches the shell (n_points = 0).
+struct ShellEntropy {
+  std::vector<double> K, T, n_e;  // keV cm^2, K, cm^-3
+  std::vector<int> n_points;      // shell points reached by hot gas
+};
+ShellEntropy hot_gas_entropy(const Particles& p, const tree::Octree& gas_tree, const Vec3& centre,
+                             std::span<const double> radii, std::span<const double> T,
+                             std::span<const double> n_e, std::span<const uint8_t> hot,
+                             kernels::KernelKind kernel, int n_mu = 40, int n_phi = 40);
 
 // SPH interpolation at arbitrary points of per-gas fields (fields[c][j]); out[c*npts + k].
 // Standard: sum_j (m_j/rho_j) f_j W(|x - x_j|, h_j); normalised: divided by sum_j (m_j/rho_j) W.
