@@ -70,6 +70,8 @@ add_test(NAME power_ratios_numpy
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/power_ratios_check.py ${PROJECT_BINARY_DIR}/power_ratios_fixture)
 set_tests_properties(power_ratios_numpy PROPERTIES FIXTURES_REQUIRED power_ratios_files TIMEOUT 300)
 isph_test(test_analysis_load LIBS isph_analysis)
+# S0, cool-core flag, stellar / cold fractions, Gamma_c profiles of radiative snapshots (issue 10).
+isph_test(test_cluster_summary LIBS isph_lib)
 # Radiative cooling (Q_R of eq. 21) against an RK4 reference built from the raw tables.
 isph_test(test_cooling LIBS isph_physics)
 isph_test(validate_engine LIBS isph_integrate)
