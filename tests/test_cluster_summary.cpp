@@ -440,7 +440,8 @@ TEST(CoolingProfile, GammaCInMetallicityBandsAgainstRawTables) {
   EXPECT_GT(l_m05 - l_zero, 0.05);
 }
 
-// Stars enter M(<r) only: the gas-only profile columns are identical with and without them.
+// Stars enter M(<r) only: the gas-only profile columns, and the spectrum, structure functions and
+// power ratios (frame fixed by --center, --r200, --aperture), are identical with and without them.
 TEST(CoolingProfile, StarsChangeNoGasColumn) {
   Core core = gas_core(30, 5, false, 16);
   Species st;
@@ -461,6 +462,23 @@ TEST(CoolingProfile, StarsChangeNoGasColumn) {
     o.cooling_tables = cooling_dir();
     run_analysis("profiles", o);
     cols[w] = read_columns(out);
+    o.grid = 16;
+    o.aperture = "20kpc";
+    for (const char* cmd : {"spectrum", "structure", "power-ratios"}) {
+      o.out = (dir / (std::string(cmd) + (w ? "_with_stars.csv" : "_no_stars.csv"))).string();
+      run_analysis(cmd, o);
+    }
+  }
+  for (const char* cmd : {"spectrum", "structure", "power-ratios"}) {
+    const auto a = read_columns((dir / (std::string(cmd) + "_no_stars.csv")).string());
+    const auto b = read_columns((dir / (std::string(cmd) + "_with_stars.csv")).string());
+    ASSERT_FALSE(a.empty()) << cmd;
+    for (const auto& [name, v] : a) {
+      const auto& v1 = b.at(name);
+      ASSERT_EQ(v.size(), v1.size()) << cmd << " " << name;
+      for (std::size_t k = 0; k < v.size(); ++k)
+        EXPECT_TRUE(v[k] == v1[k] || (std::isnan(v[k]) && std::isnan(v1[k]))) << cmd << " " << name << " " << k;
+    }
   }
   int compared = 0;
   for (const auto& [name, v] : cols[0]) {
