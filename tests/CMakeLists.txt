@@ -114,6 +114,11 @@ set_tests_properties(test_cli_swift PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 add_test(NAME test_cli_stars
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_stars.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_cli_stars PROPERTIES TIMEOUT 300)
+# `isph analyze summary` / profiles on our own snapshot with stars and gas Metallicity in a static
+# potential (S0, M_star and M_gas within r500 by direct sums, --metallicity default).
+add_test(NAME test_cli_radiative_summary
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_radiative_summary.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_cli_radiative_summary PROPERTIES TIMEOUT 300 ENVIRONMENT "${ISPH_TEST_ENV}")
 # The DM-only zoom chain end to end: box ICs -> comoving run -> halos -> zoom ICs -> zoom run -> halos.
 add_test(NAME test_cli_zoom_chain
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_zoom_chain.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})

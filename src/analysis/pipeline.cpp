@@ -28,6 +28,7 @@
 #include "analysis/spectrum.hpp"
 #include "analysis/structure_functions.hpp"
 #include "core/config.hpp"
+#include "core/particle_fields.hpp"
 #include "core/error.hpp"
 #include "eos/eos.hpp"
 #include "core/units.hpp"
@@ -71,7 +72,7 @@ struct Ctx {
 };
 
 // Idealised runs in a static external potential (potential.type != "none" in the snapshot's
-// used parameters) hold only gas: the potential's mass is added as dark-matter tracer particles
+// used parameters) hold only gas (and the stars it formed): the potential's mass is added as dark-matter tracer particles
 // (type 1) sampling M(<r) of the potential exactly (radii by inverting M(<r) at equal mass steps,
 // directions on a spherical Fibonacci spiral), out to max(2 r200, 1.2 r_gas,max). The cluster
 // frame (r200, r500, sigma200) and M(<r) of the profiles (omega_BV, t_ff) then include it.
@@ -95,8 +96,10 @@ void add_static_potential(Ctx& c, bool enabled) {
   if (cfg->get_string("run.units") == "gadget" && c.d.has_hubble) c.d.hubble = cfg->get_float("run.hubble");
   if (!enabled || cfg->get_string("potential.type") == "none") return;
   auto& P = c.d.particles;
-  if (P.size() != P.n_gas()) {
-    std::fprintf(stderr, "  note: static potential not added (the snapshot has non-gas particles)\n");
+  if (P.size() != P.n_gas() + P.n_star()) {
+    // Gas and the stars it formed (radiative runs) only: DM or boundary particles would carry the
+    // potential's mass twice.
+    std::fprintf(stderr, "  note: static potential not added (the snapshot has dark-matter or boundary particles)\n");
     return;
   }
   const auto ucode = isph::UnitSystem::from_name(cfg->get_string("run.units"), cfg->get_float("run.hubble"));
@@ -112,14 +115,30 @@ void add_static_potential(Ctx& c, bool enabled) {
   const std::size_t nd = std::min<std::size_t>(200000, 4 * P.n_gas());
   const std::size_t ng = P.n_gas();
   // The potential stands for ALL the mass (gas included, which does not self-gravitate in the run):
-  // tracers carry (1 - f) of it, f = M_gas(<r200) / M_pot(<r200), so that the total is M_pot at r200.
+  // tracers carry (1 - f) of it, f = M_gas+stars(<r200) / M_pot(<r200), so that the total is M_pot at r200.
   double mg = 0;
-  for (std::size_t i = 0; i < ng; ++i)
+  for (std::size_t i = 0; i < P.size(); ++i)
     if (norm(P.pos(i) - cen) < r200) mg += P.mass[i];
   const double fgas = std::clamp(mg / (Mcode(r200) * mf), 0.0, 0.9);
   auto counts = P.count;
   counts[1] = nd;
+  // The tracers go between the gas and the stars (GADGET type order): the star range of every
+  // all-particle array moves up by nd, the tracer slots start from zero (star fields, indexed per
+  // star, do not move). Without this the tracers overwrote the stars (found with a radiative run).
+  const std::size_t o4 = P.offset(4), n4 = P.n_star();
   P.resize(counts, Storage::Analysis);
+  for (const isph::ParticleField& f : isph::particle_fields()) {
+    if (f.owner != isph::FieldOwner::All) continue;
+    isph::dispatch_kind(f.kind, [&](auto t) {
+      using T = decltype(t);
+      for (int comp = 0; comp < f.ncomp; ++comp) {
+        auto& v = isph::column_of<T>(f, P, comp);
+        if (v.empty()) continue;  // not allocated (Storage::Analysis)
+        for (std::size_t k = n4; k-- > 0;) v[o4 + nd + k] = v[o4 + k];
+        std::fill(v.begin() + long(o4), v.begin() + long(o4 + nd), T{});
+      }
+    });
+  }
   const double golden = std::numbers::pi * (3 - std::sqrt(5.0));
   for (std::size_t k = 0; k < nd; ++k) {
     const double target = (double(k) + 0.5) / double(nd) * Mout;
