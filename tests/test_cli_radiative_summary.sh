@@ -39,7 +39,8 @@ with h5py.File(dst, "r+") as f:
     f["PartType0/Metallicity"] = np.full(ng, 0.006)
 EOF
 run_ok run "$ISPH" run "$SRC/examples/cluster_demo.toml" --set ics.file="$W/ics.hdf5" --set output.dir="$W/run" \
-  --set run.t_end=0.01 --set output.snapshot_interval=0.01 --set run.threads=1 --set cooling.enabled=true --quiet
+  --set run.t_end=0.01 --set output.snapshot_interval=0.01 --set run.threads=1 --set cooling.enabled=true \
+  --set cooling.solar_metallicity=0.006 --quiet
 SNAP=$(ls "$W"/run/snapshot_*.hdf5 2>/dev/null | tail -1)
 run_ok summary "$ISPH" analyze summary "$SNAP" --out "$W/summary.csv" --threads 1
 grep -q "static nfw potential of the run added" "$W/summary.log" && pass "static potential added with stars present" \
@@ -51,6 +52,21 @@ import h5py, shutil; shutil.copy('$SNAP', '$W/noz.hdf5')
 with h5py.File('$W/noz.hdf5', 'r+') as f: del f['PartType0/Metallicity']"
 run_ok profiles_noz "$ISPH" analyze profiles "$W/noz.hdf5" --filter tsc --bins 10 --metallicity 0.006 --out "$W/profiles_noz.csv" --threads 1
 run_ok profiles_noz0 "$ISPH" analyze profiles "$W/noz.hdf5" --filter tsc --bins 10 --out "$W/profiles_noz0.csv" --threads 1
+# The run's Z_sun (0.006: the gas is solar) is the analysis' too; the same snapshot with
+# cooling.solar_metallicity = 0.02 in its used parameters (the gas 0.3 solar) cools less.
+$PY - "$SNAP" "$W/g4.hdf5" <<'EOF'
+import sys, h5py, shutil, numpy as np
+src, dst = sys.argv[1:3]
+shutil.copy(src, dst)
+with h5py.File(dst, "r+") as f:
+    a = f["Parameters"].attrs
+    t = a["used_parameters_toml"]
+    t = t.decode() if isinstance(t, bytes) else str(t)
+    assert "solar_metallicity = 0.006" in t, "no solar_metallicity = 0.006 in the used parameters"
+    a["used_parameters_toml"] = np.bytes_(t.replace("solar_metallicity = 0.006", "solar_metallicity = 0.02"))
+EOF
+run_ok profiles_zsun "$ISPH" analyze profiles "$SNAP" --filter tsc --bins 10 --center 0,0,0kpc --r200 1078kpc --out "$W/profiles_zsun.csv" --threads 1
+run_ok profiles_g4 "$ISPH" analyze profiles "$W/g4.hdf5" --filter tsc --bins 10 --center 0,0,0kpc --r200 1078kpc --out "$W/profiles_g4.csv" --threads 1
 run_err bad_metallicity "metallicity" "$ISPH" analyze summary "$SNAP" --metallicity 1.5 --out "$W/x.csv"
 run_err bad_cold_t "cold-temperature" "$ISPH" analyze summary "$SNAP" --cold-temperature -3 --out "$W/x.csv"
 
@@ -97,6 +113,11 @@ q, pq = csv(W + "/profiles_noz.csv"); q0, pq0 = csv(W + "/profiles_noz0.csv")
 check(pq["metallicity"].startswith("no gas metallicity in the file: Z = 0.006"), "provenance: " + pq["metallicity"])
 check(np.allclose(q["Gamma_c_cgs"], p["Gamma_c_cgs"], rtol=1e-9), "Z = 0.006 for all = the file's Z = 0.006: same Gamma_c")
 check(np.all(q0["Gamma_c_cgs"][:5] < q["Gamma_c_cgs"][:5]), "primordial default (Z = 0) cools less than Z = 0.006")
+a, pa = csv(W + "/profiles_zsun.csv"); b, pb = csv(W + "/profiles_g4.csv")
+check("Z_sun = 0.006" in pa["cooling"] and "Z_sun = 0.02" in pb["cooling"], "Z_sun: the run's 0.006, 0.02 in the copy")
+check(np.allclose(a["rho"], b["rho"], rtol=1e-9), "same gas in both files")
+rat = a["Gamma_c_cgs"][:5] / b["Gamma_c_cgs"][:5]
+check(np.all(rat > 1.1), "solar vs 0.3 solar: Gamma_c ratio %s" % np.round(rat, 3))
 sys.exit(1 if bad else 0)
 EOF
 [ $fails -eq 0 ] && echo "test_cli_radiative_summary: all checks passed" || { echo "test_cli_radiative_summary: $fails failure(s)"; exit 1; }

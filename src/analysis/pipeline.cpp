@@ -64,6 +64,7 @@ struct Ctx {
   int threads = 0;
   std::string cooling_tables;  // --cooling-tables (empty: $ISPH_COOLING_DIR)
   double cold_temperature = 1e5;  // --cold-temperature (K)
+  double z_solar = 0.02;          // Z_sun of the cooling tables: the run's cooling.solar_metallicity (ours), else 0.02
   std::optional<an::ShockResult> shocks;  // computed once when needed
   isph::tree::Octree gas_tree;
   bool fields_ready = false;
@@ -94,6 +95,8 @@ void add_static_potential(Ctx& c, bool enabled) {
     return;
   }
   if (cfg->get_string("run.units") == "gadget" && c.d.has_hubble) c.d.hubble = cfg->get_float("run.hubble");
+  // The run's Z_sun of the tables' [Fe/H] = log10(Z / Z_sun): the analysis reads Z_i as the engine did.
+  c.z_solar = cfg->get_float("cooling.solar_metallicity");
   if (!enabled || cfg->get_string("potential.type") == "none") return;
   auto& P = c.d.particles;
   if (P.size() != P.n_gas() + P.n_star()) {
@@ -678,7 +681,7 @@ void write_profiles(Ctx& c, const Options& o, const std::string& out, const an::
     hot = an::hot_gas_flags(c.d, T, c.cold_temperature);
     try {
       const std::string dir = isph::physics::cooling_tables_dir(c.cooling_tables);
-      const isph::physics::CoolingFunction cf(dir);
+      const isph::physics::CoolingFunction cf(dir, c.z_solar);
       // Gamma_c,i = n_e n_I Lambda(T_i, Z_i) of each particle (Sect. 5.1.3, Fig. 8).
       cool = an::cooling_rate(c.d, cf);
       // erg cm^-3 s^-1 -> Msun (km/s)^2 kpc^-3 per (kpc / (km/s))
@@ -686,7 +689,7 @@ void write_profiles(Ctx& c, const Options& o, const std::string& out, const an::
       const double code = u.energy_erg() / (u.length_cm * u.length_cm * u.length_cm) / u.time_s();
       for (double& x : cool) x /= code;
       rate_cgs = code;
-      prov.add("cooling", "Sutherland & Dopita (1993) CIE, " + dir +
+      prov.add("cooling", "Sutherland & Dopita (1993) CIE, " + dir + ", Z_sun = " + num(c.z_solar) +
                               "; Gamma_c = shell mean of the SPH interpolation of n_e,i n_I,i Lambda(T_i, Z_i)");
     } catch (const isph::Error& e) {
       std::fprintf(stderr, "  profiles: no cooling rates (%s); t_cool columns are NaN\n", e.what());
@@ -767,7 +770,7 @@ void write_power_ratios(Ctx& c, const Options& o, const std::string& out) {
     std::string dir;
     try {
       dir = isph::physics::cooling_tables_dir(c.cooling_tables);
-      const isph::physics::CoolingFunction cf(dir);
+      const isph::physics::CoolingFunction cf(dir, c.z_solar);
       emission = an::xray_emission(c.d, cf);
     } catch (const isph::Error& e) {
       throw Error(std::string("power ratios need the Sutherland & Dopita cooling tables") +
@@ -775,7 +778,7 @@ void write_power_ratios(Ctx& c, const Options& o, const std::string& out) {
     }
     pr.weight = an::EmissionWeight::Custom;
     pr.custom_weights = emission;
-    weight_note = "X-ray emission n_e n_t Lambda(T,Z) m/rho, Sutherland & Dopita (1993) CIE, " + dir;
+    weight_note = "X-ray emission n_e n_t Lambda(T,Z) m/rho, Sutherland & Dopita (1993) CIE, " + dir + ", Z_sun = " + num(c.z_solar);
   } else if (thermo) {
     if (P.gas.pressure.size() < P.n_gas() || !(P.gas.pressure[0] > 0)) {
       P.gas.pressure.resize(P.n_gas());
