@@ -499,3 +499,57 @@ TEST(CoolingProfile, StarsChangeNoGasColumn) {
   }
   EXPECT_GT(compared, 20);
 }
+
+// Power ratios see the hot phase only: a dense 2e4 K blob (the bolometric CIE peak) off the centre
+// changes no power ratio (the same as the file without it); counted as hot (--cold-temperature 1)
+// it dominates Sigma_X.
+TEST(PowerRatiosHotGas, ColdBlobEmitsNoXrays) {
+  Core core = gas_core(30, 5, false, 20);
+  // A hot clump (3e7 K) for non-zero P_m, then the cold blob.
+  auto add_block = [](Gas& g, const Vec3& at, int n, double dx, double rho, double T) {
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (int k = 0; k < n; ++k) {
+          g.x.insert(g.x.end(), {kC.x + at.x + (i - n / 2.0) * dx, kC.y + at.y + (j - n / 2.0) * dx, kC.z + at.z + (k - n / 2.0) * dx});
+          g.rho.push_back(rho);
+          g.m.push_back(rho * dx * dx * dx);
+          g.H.push_back(2.4 * dx);
+          g.u.push_back(u_of_T(T));
+          g.sfr.push_back(0);
+        }
+  };
+  const double rho_local = core.gas.rho[core.gas.rho.size() / 2];
+  add_block(core.gas, {15, 0, 5}, 5, 0.8, 3 * rho_local, 3e7);
+  Gas with_blob = core.gas;
+  add_block(with_blob, {-12, 8, 0}, 4, 0.3, 50 * rho_local, 2e4);
+  const fs::path dir = tmpdir();
+  std::map<std::string, std::vector<double>> pr[3];
+  for (int w = 0; w < 3; ++w) {
+    const std::string snap = (dir / (w ? "pr_blob.hdf5" : "pr_noblob.hdf5")).string();
+    write_snapshot(snap, w ? with_blob : core.gas, {}, {});
+    AnalysisOptions o;
+    o.snapshot = snap;
+    o.out = (dir / ("pr_" + std::to_string(w) + ".csv")).string();
+    o.center = num(kC.x) + "," + num(kC.y) + "," + num(kC.z);
+    o.r200 = "40kpc";
+    o.aperture = "25kpc";
+    o.threads = 1;
+    o.cooling_tables = cooling_dir();
+    if (w == 2) o.cold_temperature = 1;  // the blob counted as X-ray gas
+    run_analysis("power-ratios", o);
+    pr[w] = read_columns(o.out);
+  }
+  for (const char* col : {"P0", "P1_P0", "P2_P0", "P3_P0", "P4_P0", "Pi3", "origin_X", "origin_Y"})
+    for (std::size_t l = 0; l < 4; ++l) {
+      const double a = pr[0].at(col)[l], b = pr[1].at(col)[l];
+      if (std::isnan(a)) {
+        EXPECT_TRUE(std::isnan(b)) << col << " los " << l;
+        continue;
+      }
+      EXPECT_NEAR(b, a, 1e-9 * std::abs(a) + 1e-12) << col << " los " << l;
+    }
+  std::printf("Pi3_bar: no blob %.4f, cold blob left out %.4f, cold blob counted %.4f\n", pr[0].at("Pi3")[3],
+              pr[1].at("Pi3")[3], pr[2].at("Pi3")[3]);
+  EXPECT_GT(std::abs(pr[2].at("Pi3")[3] - pr[0].at("Pi3")[3]), 0.3);
+  EXPECT_GT(pr[2].at("P0")[3], 1.05 * pr[0].at("P0")[3]);  // measured 1.068
+}

@@ -776,9 +776,21 @@ void write_power_ratios(Ctx& c, const Options& o, const std::string& out) {
       throw Error(std::string("power ratios need the Sutherland & Dopita cooling tables") +
                   (dir.empty() ? "" : " (" + dir + ")") + ": " + e.what());
     }
+    // X-ray maps show the hot phase: cold or star-forming gas (core_summary.hpp, the gas left out
+    // of S0) emits no X-rays here. In a radiative run its 1e4-1e5 K dense gas would otherwise
+    // dominate Sigma_X (bolometric CIE Lambda peaks near 2e4 K).
+    const auto hot = an::hot_gas_flags(c.d, an::temperature(c.d), c.cold_temperature);
+    std::size_t n_cold = 0;
+    for (std::size_t i = 0; i < emission.size(); ++i)
+      if (!hot[i]) {
+        emission[i] = 0;
+        ++n_cold;
+      }
     pr.weight = an::EmissionWeight::Custom;
     pr.custom_weights = emission;
-    weight_note = "X-ray emission n_e n_t Lambda(T,Z) m/rho, Sutherland & Dopita (1993) CIE, " + dir + ", Z_sun = " + num(c.z_solar);
+    weight_note = "X-ray emission n_e n_t Lambda(T,Z) m/rho of the hot gas (T >= " + num(c.cold_temperature) +
+                  " K, not star-forming; " + std::to_string(n_cold) + " gas particles left out), Sutherland & Dopita (1993) CIE, " +
+                  dir + ", Z_sun = " + num(c.z_solar);
   } else if (thermo) {
     if (P.gas.pressure.size() < P.n_gas() || !(P.gas.pressure[0] > 0)) {
       P.gas.pressure.resize(P.n_gas());
