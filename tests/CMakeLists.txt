@@ -25,8 +25,8 @@ function(isph_test name)
   endif()
 endfunction()
 
-isph_test(test_kernels LIBS isph_core)
-isph_test(test_eos LIBS isph_core)
+isph_test(test_kernels LIBS isph_kernels)
+isph_test(test_eos LIBS isph_eos)
 isph_test(test_config  LIBS isph_core)
 isph_test(test_exact LIBS isph_core)
 isph_test(test_ics LIBS isph_ics)
@@ -80,7 +80,7 @@ isph_test(test_cluster_ics LIBS isph_lib)
 add_test(NAME test_cli_analyze
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_analyze.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_cli_analyze PROPERTIES TIMEOUT 600)
-isph_test(test_potentials LIBS isph_integrate)
+isph_test(test_potentials LIBS isph_external)
 # `isph run` output (a rectangular periodic Sod tube) loads in yt.
 add_test(NAME yt_run_sod COMMAND isph run ${PROJECT_SOURCE_DIR}/examples/sod.toml --quiet
   --set ics.resolution=16 --set run.t_end=0.02 --set output.dir=${PROJECT_BINARY_DIR}/yt_run_sod)
