@@ -45,6 +45,8 @@ def write_ics(a):
     x, y, z = np.meshgrid(g, g, g, indexing="ij")
     pos = np.stack([x.ravel(), y.ravel(), z.ravel()], axis=1)
     N = n ** 3
+    if os.path.dirname(a.out):
+        os.makedirs(os.path.dirname(a.out), exist_ok=True)
     with h5py.File(a.out, "w") as f:
         hd = f.create_group("Header")
         hd.attrs["NumPart_ThisFile"] = np.array([N, 0, 0, 0, 0, 0], dtype=np.uint64)
@@ -90,44 +92,40 @@ def expect(a):
     def x_e(T):
         return xe_full * np.interp(np.log10(T), logt0, nenh0) / nenh0[-1]
 
-    def temperature(u):  # T = (gamma - 1) mu(T) m_p u / k, fixed point in T
+    def temperature(u):  # T = (gamma - 1) mu(T) m_p u / k, fixed point in T (arrays)
+        u = np.asarray(u, float)
         T = (2.0 / 3.0) * 4 / (3 + 5 * X) * M_P * u / K_B
         for _ in range(60):
-            T = (2.0 / 3.0) * 4 / (1 + 3 * X + 4 * X * x_e(T)) * M_P * u / K_B
+            T = (2.0 / 3.0) * 4 / (1 + 3 * X + 4 * X * x_e(np.maximum(T, 1.0))) * M_P * u / K_B
         return T
 
-    def dudt(u):  # erg g^-1 s^-1
-        T = temperature(u)
-        if T <= floor:
-            return 0.0
-        return -n_h * x_e(T) * n_h * y_t * float(tables.lambda_norm(np.array([T]), Z)[0]) / rho
-
     u = float(np.mean(s0["InternalEnergy"])) * s0["V_cm_s"] ** 2
-    u_floor = None
+    # -du/dt = Gamma_c / rho on a fine log-u grid (1e-3 dex) from below the floor to u0, then RK4
+    # of du/dt interpolated in log u (the table itself is linear in log T on 0.05 dex).
+    grid = np.logspace(np.log10(u) - 5, np.log10(u) + 0.01, 5001)
+    Tg = temperature(grid)
+    rate = n_h * x_e(Tg) * n_h * y_t * tables.lambda_norm(Tg, np.full(Tg.shape, Z)) / rho
+    rate[Tg <= floor] = 0.0
+    u_floor = float(np.interp(np.log10(floor), np.log10(Tg), grid))  # T(u) is increasing
+
+    def dudt(v):  # erg g^-1 s^-1
+        return 0.0 if v <= u_floor else -float(np.interp(np.log10(v), np.log10(grid), rate))
+
     t_prev, worst = 0.0, 0.0
-    print(f"n_H = {n_h:.4g} cm^-3, Z = {Z}, T0 = {temperature(u):.5g} K")
+    print(f"n_H = {n_h:.4g} cm^-3, Z = {Z}, T0 = {float(temperature(u)):.5g} K")
     print(f"{'t_Gyr':>10s} {'T_run_K':>12s} {'T_expect_K':>12s} {'rel':>10s}")
     for s in snaps:
         d = read_snapshot(s)
         t = d["time"] * t_unit
-        nstep = 4000
+        nstep = 2000
         hstep = (t - t_prev) / nstep
         for _ in range(nstep if t > t_prev else 0):
             k1 = dudt(u); k2 = dudt(u + 0.5 * hstep * k1); k3 = dudt(u + 0.5 * hstep * k2); k4 = dudt(u + hstep * k3)
-            u_new = u + hstep / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-            if temperature(u_new) < floor:  # cooling stops at the floor
-                if u_floor is None:
-                    lo, hi = 0.0, u
-                    for _ in range(100):
-                        mid = 0.5 * (lo + hi)
-                        lo, hi = (mid, hi) if temperature(mid) < floor else (lo, mid)
-                    u_floor = hi
-                u_new = u_floor
-            u = u_new
+            u = max(u_floor, u + hstep / 6 * (k1 + 2 * k2 + 2 * k3 + k4))  # cooling stops at the floor
         t_prev = t
         x_run = d["ElectronAbundance"] if d["ElectronAbundance"] is not None else np.full(len(d["Masses"]), xe_full)
         T_run = (2.0 / 3.0) * 4 / (1 + 3 * X + 4 * X * x_run) * M_P * d["InternalEnergy"] * d["V_cm_s"] ** 2 / K_B
-        T_exp = temperature(u)
+        T_exp = float(temperature(u))
         rel = float(np.max(np.abs(T_run / T_exp - 1)))
         worst = max(worst, rel)
         print(f"{t / GYR:10.4f} {np.median(T_run):12.5g} {T_exp:12.5g} {rel:10.2e}")

@@ -3,7 +3,7 @@
 
 Usage:
   cooling_flow.py RUN_DIR [--tables DIR] [--t-ref-gyr 1.0] [--r-centre 0.05] [--t-cold 1e5]
-                  [--window T0,T1] [--out FILE.csv] [--check] [--mdot-factor 3] [--drift-max 0.02]
+                  [--window T0,T1|auto] [--out FILE.csv] [--check] [--mdot-factor 3] [--drift-max 0.02]
 
 Reads RUN_DIR/snapshot_*.hdf5 (ISPH snapshots of a cluster centred on the origin of the static
 potential, potential.center) and RUN_DIR/energy.csv and prints, per snapshot:
@@ -146,6 +146,7 @@ def read_snapshot(path):
         z0 = par.get("cooling", {}).get("metallicity", 0.0)
         d["Metallicity"] = g["Metallicity"][:] if "Metallicity" in g else np.full(len(d["Masses"]), z0)
         d["star_mass"] = float(f["PartType4/Masses"][:].sum()) if "PartType4" in f and "Masses" in f["PartType4"] else 0.0
+        d["sfr"] = float(g["StarFormationRate"][:].sum()) if "StarFormationRate" in g else 0.0  # code mass / code time
         d["time"] = float(f["Header"].attrs["Time"])
         d["L_cm"] = float(isph["unit_length_cm"])
         d["M_g"] = float(isph["unit_mass_g"])
@@ -223,6 +224,7 @@ def analyse(d, tables, t_ref_gyr, r_centre, t_cold):
         "r_cool": r_cool,
         "M_cold_msun_h": float((m[~hot].sum() + d["star_mass"]) * d["M_g"] / MSUN * h),
         "M_stars_msun_h": float(d["star_mass"] * d["M_g"] / MSUN * h),
+        "sfr_msun_yr": d["sfr"] * d["M_g"] / MSUN / (t_unit / 3.15576e7),
     }
     if math.isfinite(r_cool):
         sin = hot & (r < r_cool)
@@ -266,7 +268,7 @@ def main():
     ap.add_argument("--t-ref-gyr", type=float, default=1.0, help="t_cool at the cooling radius [Gyr]")
     ap.add_argument("--r-centre", type=float, default=0.05, help="central region radius / r200")
     ap.add_argument("--t-cold", type=float, default=1e5, help="cold gas below this temperature [K]")
-    ap.add_argument("--window", default="", help="T0,T1 in Gyr: the Mdot window (default: second half of the run)")
+    ap.add_argument("--window", default="", help="T0,T1 in Gyr, or auto (from the onset of cold gas to the end): the Mdot window (default: the second half of the run)")
     ap.add_argument("--out", default="", help="CSV of the per-snapshot numbers (default RUN_DIR/cooling_flow.csv)")
     ap.add_argument("--check", action="store_true", help="exit 1 unless the cooling flow checks pass")
     ap.add_argument("--mdot-factor", type=float, default=3.0)
@@ -283,7 +285,10 @@ def main():
     h = rows[0]["h"]
     t = np.array([r["t_gyr"] for r in rows])
     mc = np.array([r["M_cold_msun_h"] for r in rows]) / h  # Msun
-    if a.window:
+    if a.window == "auto":  # from the last snapshot without cold gas (the onset) to the end
+        k0 = max([k for k in range(len(mc)) if mc[k] <= 0] or [0])
+        t0, t1 = t[min(k0, len(t) - 2)], t[-1]
+    elif a.window:
         t0, t1 = (float(v) for v in a.window.split(","))
     else:
         t0, t1 = 0.5 * t[-1], t[-1]
@@ -296,13 +301,13 @@ def main():
     drift = energy_drift(os.path.join(a.run_dir, "energy.csv"))
 
     hdr = ("t_Gyr", "tcool_c_Gyr", "nH_c_cm3", "r_cool_kpch", "vr_in_kms", "L_cool_erg_s", "T_rcool_K",
-           "Mdot_cl_Msun_yr", "M_cold_Msun", "Mdot_Msun_yr")
+           "Mdot_cl_Msun_yr", "M_cold_Msun", "Mdot_Msun_yr", "SFR_Msun_yr")
     print(" ".join(f"{s:>14s}" for s in hdr))
     out_rows = []
     for k, r in enumerate(rows):
         md = (mc[k] - mc[k - 1]) / ((t[k] - t[k - 1]) * 1e9) if k > 0 else float("nan")
         vals = (r["t_gyr"], r["t_cool_centre_gyr"], r["n_h_centre"], r["r_cool"], r["v_r_in_kms"], r["L_cool_erg_s"],
-                r["T_rcool_K"], r["mdot_classical_msun_yr"], mc[k], md)
+                r["T_rcool_K"], r["mdot_classical_msun_yr"], mc[k], md, r["sfr_msun_yr"])
         out_rows.append(vals)
         print(" ".join(f"{v:14.5g}" for v in vals))
     out = a.out or os.path.join(a.run_dir, "cooling_flow.csv")
@@ -314,6 +319,8 @@ def main():
             f.write(",".join(f"{v:.8g}" for v in vals) + "\n")
     summary = {
         "window_gyr": [t0, t1], "mdot_msun_yr": mdot, "mdot_classical_msun_yr": mdot_cl,
+        "sfr_mean_msun_yr": float(np.mean([r["sfr_msun_yr"] for r, w in zip(rows, win) if w])),
+        "m_stars_last_msun": rows[-1]["M_stars_msun_h"] / h,
         "ratio": mdot / mdot_cl if mdot_cl > 0 else float("nan"),
         "t_cool_centre_first_gyr": rows[0]["t_cool_centre_gyr"], "t_cool_centre_last_gyr": rows[-1]["t_cool_centre_gyr"],
         "n_h_centre_first": rows[0]["n_h_centre"], "n_h_centre_last": rows[-1]["n_h_centre"],
@@ -324,7 +331,8 @@ def main():
     with open(os.path.splitext(out)[0] + "_summary.json", "w") as f:
         json.dump(summary, f, indent=1)
     print(f"window {t0:.3f}-{t1:.3f} Gyr: Mdot = {mdot:.4g} Msun/yr (dM_cold/dt), classical "
-          f"2 mu m_p L_cool / (5 k T) = {mdot_cl:.4g} Msun/yr, ratio {summary['ratio']:.3f}")
+          f"2 mu m_p L_cool / (5 k T) = {mdot_cl:.4g} Msun/yr, ratio {summary['ratio']:.3f}; "
+          f"mean SFR {summary['sfr_mean_msun_yr']:.4g} Msun/yr, stars {summary['m_stars_last_msun']:.4g} Msun at the end")
     print(f"central t_cool {rows[0]['t_cool_centre_gyr']:.4g} -> {rows[-1]['t_cool_centre_gyr']:.4g} Gyr, "
           f"central n_H {rows[0]['n_h_centre']:.4g} -> {rows[-1]['n_h_centre']:.4g} cm^-3, "
           f"v_r inside r_cool {rows[-1]['v_r_in_kms']:.4g} km/s at the end")

@@ -112,6 +112,15 @@ set_tests_properties(test_cli_swift PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 add_test(NAME test_cli_stars
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_stars.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_cli_stars PROPERTIES TIMEOUT 300)
+# Radiative cooling through `isph run` (issue 10): the isochoric cooling box against the cooling
+# law integrated in Python, and the small cooling-flow cluster (scripts/cooling_flow.py --check);
+# ~20 s CPU. The full-resolution cluster runs (cooling, and with star formation) are a validate step.
+add_test(NAME test_cli_cooling
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_cooling.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_cli_cooling PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+add_test(NAME validate_cooling_cluster
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/validate_cooling_cluster.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(validate_cooling_cluster PROPERTIES LABELS validate TIMEOUT 7200)
 # The DM-only zoom chain end to end: box ICs -> comoving run -> halos -> zoom ICs -> zoom run -> halos.
 add_test(NAME test_cli_zoom_chain
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_zoom_chain.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
