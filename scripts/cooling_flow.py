@@ -27,8 +27,11 @@ tables, linear in Z below [Fe/H] = -3, no cooling below 10^4 K or at the run's t
 X, Z_sun, the floor and h come from the snapshot's used parameters; lengths are reported in kpc/h
 (code units), times in Gyr, masses in Msun/h.
 
---check (the ctest): exit 1 unless (a) the central t_cool of the last snapshot is below that of
-the first, (b) the hot gas inside r_cool flows in (mean v_r < 0) at the last snapshot, (c) the
+--check (the ctest): exit 1 unless (0) the total luminosity computed here agrees to 10% with the
+engine's d(radiated)/dt from energy.csv at the snapshots before any gas is cold, (a) the central t_cool of the last snapshot is below that of
+the first, (b) the hot gas inside r_cool flows in (v_r < 0, mass-weighted, averaged over the window's
+snapshots) and the mass flux through r_cool (-sum m v_r / dr over the shell 0.8-1.25 r_cool, the
+window's mean) is within a factor f of Mdot (in a steady cooling flow they are equal), (c) the
 central density rises, (d) Mdot / Mdot_classical lies within [1/f, f] (f = --mdot-factor), and
 (e) the energy.csv `conserved` drift is below --drift-max of the radiated energy.
 Bad input (no snapshots, missing datasets or tables) is an error naming the file (exit 2).
@@ -224,6 +227,8 @@ def analyse(d, tables, t_ref_gyr, r_centre, t_cold):
         "r_cool": r_cool,
         "M_cold_msun_h": float((m[~hot].sum() + d["star_mass"]) * d["M_g"] / MSUN * h),
         "M_stars_msun_h": float(d["star_mass"] * d["M_g"] / MSUN * h),
+        "L_all_erg_s": float(lum.sum()),
+        "t_unit_s": t_unit, "E_unit_erg": d["M_g"] * d["V_cm_s"] ** 2,
         "sfr_msun_yr": d["sfr"] * d["M_g"] / MSUN / (t_unit / 3.15576e7),
     }
     if math.isfinite(r_cool):
@@ -232,13 +237,16 @@ def analyse(d, tables, t_ref_gyr, r_centre, t_cold):
         L = float(lum[sin].sum())
         T_rc = float(np.average(T[shell], weights=m[shell])) if shell.any() else float("nan")
         mu_rc = float(np.average(mu[shell], weights=m[shell])) if shell.any() else float("nan")
+        # Mass flux through r_cool: -sum m v_r / (shell thickness) over the hot gas of the shell.
+        flux = -float((m[shell] * v_r[shell]).sum()) / (0.45 * r_cool) if shell.any() else float("nan")
         out.update({
+            "mdot_in_rcool_msun_yr": flux * d["M_g"] / MSUN / (d["L_cm"] / d["V_cm_s"] / 3.15576e7) ,
             "v_r_in_kms": float(np.average(v_r[sin], weights=m[sin])) if sin.any() else float("nan"),
             "L_cool_erg_s": L, "T_rcool_K": T_rc,
             "mdot_classical_msun_yr": 2 * mu_rc * M_P * L / (5 * K_B * T_rc) / MSUN * 3.15576e7,
         })
     else:
-        out.update({"v_r_in_kms": float("nan"), "L_cool_erg_s": float("nan"), "T_rcool_K": float("nan"),
+        out.update({"v_r_in_kms": float("nan"), "mdot_in_rcool_msun_yr": float("nan"), "L_cool_erg_s": float("nan"), "T_rcool_K": float("nan"),
                     "mdot_classical_msun_yr": float("nan")})
     out["profile"] = list(zip((prof_r / r200).tolist(), prof_tc.tolist()))
     out["h"] = h
@@ -256,8 +264,16 @@ def energy_drift(path):
     c0, c1 = float(rows[0]["conserved"]), float(rows[-1]["conserved"])
     rad = float(rows[-1]["radiated"])
     worst = max(abs(float(r["conserved"]) - c0) for r in rows)
+    series = (np.array([float(r["time"]) for r in rows]), np.array([float(r["radiated"]) for r in rows]))
     return {"conserved_drift": c1 - c0, "conserved_worst": worst, "radiated": rad,
-            "drift_over_radiated": worst / rad if rad > 0 else float("inf")}
+            "drift_over_radiated": worst / rad if rad > 0 else float("inf")}, series
+
+
+def engine_luminosity(series, t, half):
+    """The engine's total luminosity d(radiated)/dt (code units) around code time t, from energy.csv."""
+    tt, rad = series
+    i0, i1 = np.searchsorted(tt, t - half), min(np.searchsorted(tt, t + half), len(tt) - 1)
+    return (rad[i1] - rad[i0]) / (tt[i1] - tt[i0]) if tt[i1] > tt[i0] else float("nan")
 
 
 def main():
@@ -298,16 +314,26 @@ def main():
     mdot = float(np.polyfit(t[win] * 1e9, mc[win], 1)[0])  # Msun / yr
     mcl = np.array([r["mdot_classical_msun_yr"] for r in rows])
     mdot_cl = float(np.nanmean(mcl[win])) if np.isfinite(mcl[win]).any() else float("nan")
-    drift = energy_drift(os.path.join(a.run_dir, "energy.csv"))
+    drift, series = energy_drift(os.path.join(a.run_dir, "energy.csv"))
+    # The luminosity computed here against the engine's radiated energy per unit time, at the
+    # snapshots before any gas is cold (afterwards single particles crossing 1e5 K make it noisy).
+    lum_ratio = []
+    for k in range(1, len(rows) - 1):
+        if mc[k] > 0:
+            break
+        half = 0.2 * (rows[k]["t_code"] - rows[k - 1]["t_code"])
+        le = engine_luminosity(series, rows[k]["t_code"], half) * rows[k]["E_unit_erg"] / rows[k]["t_unit_s"]
+        lum_ratio.append(rows[k]["L_all_erg_s"] / le)
+    lum_dev = float(np.max(np.abs(np.array(lum_ratio) - 1))) if lum_ratio else float("nan")
 
     hdr = ("t_Gyr", "tcool_c_Gyr", "nH_c_cm3", "r_cool_kpch", "vr_in_kms", "L_cool_erg_s", "T_rcool_K",
-           "Mdot_cl_Msun_yr", "M_cold_Msun", "Mdot_Msun_yr", "SFR_Msun_yr")
+           "Mdot_cl_Msun_yr", "M_cold_Msun", "Mdot_Msun_yr", "SFR_Msun_yr", "Mdot_in_rcool")
     print(" ".join(f"{s:>14s}" for s in hdr))
     out_rows = []
     for k, r in enumerate(rows):
         md = (mc[k] - mc[k - 1]) / ((t[k] - t[k - 1]) * 1e9) if k > 0 else float("nan")
         vals = (r["t_gyr"], r["t_cool_centre_gyr"], r["n_h_centre"], r["r_cool"], r["v_r_in_kms"], r["L_cool_erg_s"],
-                r["T_rcool_K"], r["mdot_classical_msun_yr"], mc[k], md, r["sfr_msun_yr"])
+                r["T_rcool_K"], r["mdot_classical_msun_yr"], mc[k], md, r["sfr_msun_yr"], r["mdot_in_rcool_msun_yr"])
         out_rows.append(vals)
         print(" ".join(f"{v:14.5g}" for v in vals))
     out = a.out or os.path.join(a.run_dir, "cooling_flow.csv")
@@ -319,6 +345,7 @@ def main():
             f.write(",".join(f"{v:.8g}" for v in vals) + "\n")
     summary = {
         "window_gyr": [t0, t1], "mdot_msun_yr": mdot, "mdot_classical_msun_yr": mdot_cl,
+        "mdot_in_rcool_mean_msun_yr": float(np.nanmean([r["mdot_in_rcool_msun_yr"] for r, w in zip(rows, win) if w])),
         "sfr_mean_msun_yr": float(np.mean([r["sfr_msun_yr"] for r, w in zip(rows, win) if w])),
         "m_stars_last_msun": rows[-1]["M_stars_msun_h"] / h,
         "ratio": mdot / mdot_cl if mdot_cl > 0 else float("nan"),
@@ -326,22 +353,31 @@ def main():
         "n_h_centre_first": rows[0]["n_h_centre"], "n_h_centre_last": rows[-1]["n_h_centre"],
         "v_r_in_last_kms": rows[-1]["v_r_in_kms"], "r_cool_last_kpch": rows[-1]["r_cool"],
         "t_cool_profile_first": rows[0]["profile"], "t_cool_profile_last": rows[-1]["profile"],
+        "luminosity_ratio_python_over_engine": lum_ratio, "luminosity_worst_deviation": lum_dev,
         **drift,
     }
     with open(os.path.splitext(out)[0] + "_summary.json", "w") as f:
         json.dump(summary, f, indent=1)
     print(f"window {t0:.3f}-{t1:.3f} Gyr: Mdot = {mdot:.4g} Msun/yr (dM_cold/dt), classical "
           f"2 mu m_p L_cool / (5 k T) = {mdot_cl:.4g} Msun/yr, ratio {summary['ratio']:.3f}; "
+          f"mass inflow through r_cool {summary['mdot_in_rcool_mean_msun_yr']:.4g} Msun/yr; "
           f"mean SFR {summary['sfr_mean_msun_yr']:.4g} Msun/yr, stars {summary['m_stars_last_msun']:.4g} Msun at the end")
     print(f"central t_cool {rows[0]['t_cool_centre_gyr']:.4g} -> {rows[-1]['t_cool_centre_gyr']:.4g} Gyr, "
           f"central n_H {rows[0]['n_h_centre']:.4g} -> {rows[-1]['n_h_centre']:.4g} cm^-3, "
           f"v_r inside r_cool {rows[-1]['v_r_in_kms']:.4g} km/s at the end")
     print(f"energy: radiated {drift['radiated']:.6g}, worst |conserved - conserved(0)| {drift['conserved_worst']:.4g} "
           f"({drift['drift_over_radiated']:.3e} of the radiated energy)")
+    print(f"total luminosity here / the engine's d(radiated)/dt at {len(lum_ratio)} snapshots before cold gas: "
+          f"worst deviation {lum_dev:.3e}")
+    vr_win = float(np.nanmean([r["v_r_in_kms"] for r, w in zip(rows, win) if w]))
+    flux_win = summary["mdot_in_rcool_mean_msun_yr"]
     if a.check:
         checks = [
+            ("luminosity agrees with the engine's radiated energy to 10%", len(lum_ratio) > 0 and lum_dev < 0.1),
             ("central t_cool falls", rows[-1]["t_cool_centre_gyr"] < rows[0]["t_cool_centre_gyr"]),
-            ("inflow inside r_cool", rows[-1]["v_r_in_kms"] < 0),
+            ("inflow inside r_cool (window-mean v_r < 0)", vr_win < 0),
+            (f"mass flux through r_cool within a factor {a.mdot_factor} of Mdot (steady flow: equal)",
+             mdot > 0 and flux_win > 0 and 1 / a.mdot_factor <= flux_win / mdot <= a.mdot_factor),
             ("central density rises", rows[-1]["n_h_centre"] > rows[0]["n_h_centre"]),
             (f"Mdot within a factor {a.mdot_factor} of the classical estimate",
              mdot > 0 and mdot_cl > 0 and 1 / a.mdot_factor <= mdot / mdot_cl <= a.mdot_factor),
