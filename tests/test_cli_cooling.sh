@@ -8,6 +8,7 @@
 #     --check): the central t_cool falls, the hot gas inside the cooling radius flows in, the
 #     central density rises, the cold-gas deposition rate Mdot is within a factor 3 of the classical
 #     2 mu m_p L_cool / (5 k T), and the energy.csv `conserved` drift is < 2% of the radiated energy;
+#     the same with star formation and feedback (stars form; budget drift < 3%);
 #  3. bad input: no snapshots, no tables, an adiabatic run (no cold gas: the Mdot check must fail).
 # Usage: test_cli_cooling.sh ISPH_BINARY WORK_DIR SOURCE_DIR   (ISPH_COOLING_DIR: the tables)
 set -u
@@ -38,6 +39,15 @@ run_ok cluster_check $PY "$SRC/scripts/cooling_flow.py" "$W/cluster" --window au
 cat "$W/cluster_check.log"
 grep -A4 "time per phase" "$W/cluster/isph.log" | head -1
 grep -E "^\[.*\]   sources" "$W/cluster/isph.log"
+
+# 2b. the same with star formation and feedback: the cold gas turns into stars (SFR > 0, stars in
+# M_cold); the budget drifts more with feedback (1.3e-2 of the radiated energy measured), hence 3%.
+run_ok cluster_sf_run "$ISPH" run "$SRC/examples/cluster_cooling_sf.toml" --quiet --set ics.file="$W/cluster/ics.hdf5" \
+  --set output.dir="$W/cluster_sf" --set run.t_end=1.0 --set run.threads=1
+run_ok cluster_sf_check $PY "$SRC/scripts/cooling_flow.py" "$W/cluster_sf" --window auto --check --drift-max 0.03
+cat "$W/cluster_sf_check.log"
+if $PY -c "import json,sys; s=json.load(open(sys.argv[1])); sys.exit(not (s['m_stars_last_msun'] > 0 and s['sfr_mean_msun_yr'] > 0))" \
+    "$W/cluster_sf/cooling_flow_summary.json"; then pass "stars form in the cooling flow"; else fail "no stars formed"; fi
 
 # 3. bad input
 mkdir -p "$W/empty"

@@ -21,7 +21,8 @@ for v in cluster_cooling cluster_cooling_sf; do
     --set output.dir="$W/$v"
   grep -E "User time|System time|Elapsed" "$W/${v}_run.log"
   grep -A14 "time per phase" "$W/$v/isph.log"
-  run_ok "${v}_check" $PY "$SRC/scripts/cooling_flow.py" "$W/$v" --window auto --check
+  drift=0.02; [ "$v" = cluster_cooling_sf ] && drift=0.03  # feedback: larger budget drift (VALIDATION.md)
+  run_ok "${v}_check" $PY "$SRC/scripts/cooling_flow.py" "$W/$v" --window auto --check --drift-max $drift
   cat "$W/${v}_check.log"
 done
 echo "$fails failure(s)"
