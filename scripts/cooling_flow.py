@@ -25,11 +25,11 @@ tables, linear in Z below [Fe/H] = -3, no cooling below 10^4 K or at the run's t
   ElectronAbundance),  n_t = (1 + (1 - X) / (4 X)) n_H,  T = (gamma - 1) mu m_p u / k_B,
   mu = 4 / (1 + 3 X + 4 X x_e),  t_cool(bin) = sum m u / sum m Gamma_c / rho.
 X, Z_sun, the floor and h come from the snapshot's used parameters; lengths are reported in kpc/h
-(code units), times in Gyr, masses in Msun/h.
+(code units), times in Gyr, masses in Msun and rates in Msun/yr (h taken out).
 
 --check (the ctest): exit 1 unless (0) the total luminosity computed here agrees to 10% with the
-engine's d(radiated)/dt from energy.csv at the snapshots before any gas is cold, (a) the central t_cool of the last snapshot is below that of
-the first, (b) the hot gas inside r_cool flows in (v_r < 0, mass-weighted, averaged over the window's
+engine's d(radiated)/dt from energy.csv at the snapshots before any gas is cold, (a) the central
+t_cool of the last snapshot is below that of the first, (b) the hot gas inside r_cool flows in (v_r < 0, mass-weighted, averaged over the window's
 snapshots) and the mass flux through r_cool (-sum m v_r / dr over the shell 0.8-1.25 r_cool, the
 window's mean) is within a factor f of Mdot (in a steady cooling flow they are equal), (c) the
 central density rises, (d) Mdot / Mdot_classical lies within [1/f, f] (f = --mdot-factor), and
