@@ -4,8 +4,8 @@
 # (20000 gas, cooling only) and examples/cluster_cooling_sf.toml (+ star formation and feedback) to
 # t = 0.75 (1.05 Gyr), each measured by scripts/cooling_flow.py --check (central t_cool falls, inflow
 # inside r_cool, central density rises, Mdot within a factor 3 of 2 mu m_p L_cool / (5 k T),
-# energy.csv `conserved` drift < 2% of the radiated energy). ~25 min wall per run on the loaded
-# 2-core machine.
+# energy.csv `conserved` drift < 2% (SF: 3%) of the radiated energy). 190 and 157 CPU s (5 and 3 min wall
+# at load 6-8 on the 2 cores; 25 min for the first at load 13).
 # Usage: validate_cooling_cluster.sh ISPH_BINARY WORK_DIR SOURCE_DIR
 set -u
 ISPH=$1
