@@ -116,7 +116,7 @@ add_test(NAME test_cli_stars
 set_tests_properties(test_cli_stars PROPERTIES TIMEOUT 300)
 # Radiative cooling through `isph run` (issue 10): the isochoric cooling box against the cooling
 # law integrated in Python, and the small cooling-flow cluster (scripts/cooling_flow.py --check);
-# ~20 s CPU. The full-resolution cluster runs (cooling, and with star formation) are a validate step.
+# ~31 s CPU. The full-resolution cluster runs (cooling, and with star formation) are a validate step.
 add_test(NAME test_cli_cooling
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_cooling.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_cli_cooling PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
