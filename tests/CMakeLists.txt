@@ -114,6 +114,15 @@ set_tests_properties(test_cli_swift PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 add_test(NAME test_cli_stars
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_stars.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_cli_stars PROPERTIES TIMEOUT 300)
+# Radiative cooling through `isph run` (issue 10): the isochoric cooling box against the cooling
+# law integrated in Python, and the small cooling-flow cluster (scripts/cooling_flow.py --check);
+# ~31 s CPU. The full-resolution cluster runs (cooling, and with star formation) are a validate step.
+add_test(NAME test_cli_cooling
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_cooling.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_cli_cooling PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+add_test(NAME validate_cooling_cluster
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/validate_cooling_cluster.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(validate_cooling_cluster PROPERTIES LABELS validate TIMEOUT 7200)
 # `isph analyze summary` / profiles on our own snapshot with stars and gas Metallicity in a static
 # potential (S0, M_star and M_gas within r500 by direct sums, --metallicity default).
 add_test(NAME test_cli_radiative_summary
