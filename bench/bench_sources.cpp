@@ -1,9 +1,9 @@
 // Cost of the radiative source terms (physics/source_terms, SourceTerms::apply, paper Sect. 2.4)
 // per active gas particle against the cost of the hydro step on the same particles (issue 10:
 // the sources may add at most 20% to a hydro step of the radiative zoom). One engine run per case
-// on a periodic 32^3 lattice of dense gas (n_H = 1 cm^-3, the star-forming regime of the zoom's
-// core) with a sine flow (30 km/s), so that half the gas is convergent and the KWH criteria let
-// the cold part of it form stars. BM_SourcesStep/VARIANT/REGIME:
+// on a periodic 32^3 lattice of gas with a sine flow (30 km/s), so that half the gas is
+// convergent and, in the dense regimes (n_H = 1 cm^-3, star forming), the KWH criteria let the
+// cold part of it form stars. BM_SourcesStep/VARIANT/REGIME:
 //   VARIANT 0   no sources: the hydro step alone (density, gradients, forces, lists, tree, kicks)
 //           1   cooling only
 //           2   cooling + star formation + SNII + SNIa feedback
@@ -12,6 +12,8 @@
 //           1   "collapse": T log-uniform in 1e4 .. 1e7 K, so that most of the gas cools through
 //               the 1e5 K peak to the floor during the run (t_cool << dt: the implicit solver's
 //               ~100 sub-steps per collapse), the worst case of the solver
+//           2   "ICM": n_H = 1e-3 cm^-3, T log-uniform in 1e7 .. 1e8 K (t_cool >> dt: one sub-step),
+//               the state of nearly all the gas of the zoom cluster; no star formation (n_H < 0.1)
 // Global time steps, so every particle is active in every step. The costs are process CPU times
 // of the engine's own phase timers in the same run (robust on a shared machine): counters
 //   sources_us   CPU us per active gas particle and step in the "sources" phase
@@ -43,9 +45,9 @@ constexpr double kL = 32.0;       // box side [kpc/h]: spacing 1 kpc/h, m_gas ~ 
 constexpr double kHubble = 0.7;
 constexpr int kSteps = 6;
 
-InitialConditions dense_gas(bool spread) {
+InitialConditions gas_lattice(int regime) {
   const UnitSystem u = UnitSystem::gadget(kHubble);
-  const double n_H = 1.0;  // cm^-3
+  const double n_H = regime == 2 ? 1e-3 : 1.0;  // cm^-3
   const double rho = n_H * cgs::m_p / eos::kHydrogenFraction / u.density_g_cm3();
   const double d = kL / kRes;
   const ics::Points pts = ics::cubic_lattice({kRes, kRes, kRes}, {d, d, d});
@@ -64,21 +66,21 @@ InitialConditions dense_gas(bool spread) {
     p.vx[k] = -v0 * std::sin(2 * std::numbers::pi * p.x[k] / kL);
     p.mass[k] = rho * d * d * d;
     p.id[k] = k + 1;
-    // Floor, or log-uniform T in [1e4, 1e7] K from a golden-ratio sequence (deterministic, no spatial pattern).
+    // Floor, or log-uniform T in [1e4, 1e7] or [1e7, 1e8] K from a golden-ratio sequence (deterministic, no spatial pattern).
     const double f = std::fmod(0.6180339887498949 * double(k), 1.0);
-    const double T = spread ? std::pow(10.0, 4.0 + 3.0 * f) : 1e4;
+    const double T = regime == 0 ? 1e4 : regime == 1 ? std::pow(10.0, 4.0 + 3.0 * f) : std::pow(10.0, 7.0 + f);
     const double mu = T > 1e5 ? eos::mu_ionised() : eos::mu_neutral();
     ic.internal_energy[k] = eos::IdealGas{}.u_from_temperature(T, mu) / u.specific_energy_cgs();
   }
   p.box.length = {kL, kL, kL};
   p.box.periodic = {true, true, true};
-  ic.description = "bench_sources dense gas lattice";
+  ic.description = "bench_sources gas lattice";
   return ic;
 }
 
 void BM_SourcesStep(benchmark::State& state) {
   const int variant = static_cast<int>(state.range(0));
-  const bool spread = state.range(1) == 1;
+  const int regime = static_cast<int>(state.range(1));
   const std::string on_cool = variant >= 1 ? "true" : "false", on_sf = variant >= 2 ? "true" : "false";
   const std::string toml =
       "[run]\nunits = \"gadget\"\nhubble = 0.7\nt_end = 1.0\nmax_steps = " + std::to_string(kSteps) +
@@ -92,7 +94,7 @@ void BM_SourcesStep(benchmark::State& state) {
     auto cfg = Config::load_string(toml, "bench_sources.toml", run_schema());
     integrate::RunOptions opt;
     opt.quiet = true;
-    integrate::Simulation sim(std::move(cfg), opt, dense_gas(spread));
+    integrate::Simulation sim(std::move(cfg), opt, gas_lattice(regime));
     const auto ph0 = sim.phase_cpu_seconds();
     const auto d0 = sim.hydro_stats().density_particles;
     state.ResumeTiming();
@@ -116,7 +118,7 @@ void BM_SourcesStep(benchmark::State& state) {
   state.counters["threads"] = omp_get_max_threads();
 }
 BENCHMARK(BM_SourcesStep)
-    ->ArgsProduct({{0, 1, 2}, {0, 1}})
+    ->ArgsProduct({{0, 1, 2}, {0, 1, 2}})
     ->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
