@@ -30,6 +30,9 @@ import sys
 import h5py
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from sample_ensemble import s500_keV_cm2  # noqa: E402  (the one eq. 39)
+
 X_H = 0.76
 K_B = 1.380649e-16
 M_P = 1.67262192369e-24
@@ -54,11 +57,6 @@ def last_snapshot(run_dir):
     if not snaps:
         fail(run_dir + ": no snapshot_*.hdf5")
     return snaps[-1]
-
-
-def s500_eq39(m500_msun, h, f_b, E):
-    """Eq. (39): S_Delta = 3070 keV cm^2 (M / 1e15 Msun/h)^(2/3) (Delta f_b^2)^(-1/3) E^(-2/3) h^(-4/3)."""
-    return 3070.0 * (m500_msun * h / 1e15) ** (2 / 3) * (500 * f_b ** 2) ** (-1 / 3) * E ** (-2 / 3) * h ** (-4 / 3)
 
 
 def phase_table(log_path):
@@ -173,7 +171,7 @@ def measure(d, snap_name, cold_T):
     res["f_cold"] = float(m_g[in200 & (T < cold_T)].sum() / m_g[in200].sum())
     res["T_mw_200"] = float((m_g[in200] * T[in200]).sum() / m_g[in200].sum())
     # Entropy profile: mass-weighted S in 16 log shells over [0.01, 1.5] r500.
-    s500 = s500_eq39(m500, h, ob / om, E)
+    s500 = s500_keV_cm2(m500, z, h, om, ol, ob)
     edges = np.logspace(-2, math.log10(1.5), 17) * r500
     rb, sb = [], []
     for lo, hi in zip(edges[:-1], edges[1:]):

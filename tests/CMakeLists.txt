@@ -131,6 +131,9 @@ isph_test(test_isph_consistency LIBS isph_lib)
 # plus the Slurm profile's dry run (tests/test_sample_tiny.sh; Debian's snakemake).
 add_test(NAME test_sample_python
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_sample_python.py ${PROJECT_SOURCE_DIR})
+# The radiative zoom check script (issue 10) on a synthetic cluster with known answers.
+add_test(NAME test_radiative_zoom_check
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_radiative_zoom_check.py ${PROJECT_SOURCE_DIR})
 add_test(NAME test_sample_tiny
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sample_tiny.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_sample_tiny PROPERTIES TIMEOUT 1800 RUN_SERIAL TRUE)  # 161 CPU s; 257 s wall at load 5
