@@ -16,7 +16,7 @@ massive halo (its CenterComoving, M200/R200, M500/R500 of isph halos: all partic
                  eq. (39) with the snapshot's h, f_b = Omega_b / Omega_m and E(z)
   f_cold         mass fraction of the gas within r200 with T < --cold-T (default 1e5 K)
 and the run's steps, wall time and the share of the phases from the end of isph.log, plus the
-energy.csv budgets (radiated, feedback). Exit status 2 on a missing file (named).
+budgets (radiated, feedback: the snapshot's ISPH attributes; energy.csv's last row). Exit status 2 on a missing file (named).
 The temperature uses mu from the gas ElectronAbundance x_e where the snapshot has it
 (mu = 4 / (1 + 3X + 4X x_e), the cooling module's rule), else fully ionised gas.
 """
@@ -185,6 +185,12 @@ def measure(d, snap_name, cold_T):
     res["S0"], res["S_fit"] = fit_s0(rb, sb)
     res["S_inner"] = float(sb[0]) if len(sb) else float("nan")
     res["S_inner_r"] = float(rb[0]) if len(rb) else float("nan")
+    # The run's budgets stored in the snapshot (ISPH group; energy.csv has no row at t_end).
+    isph = f["ISPH"].attrs if "ISPH" in f else {}
+    e_th = float((m_g * load(0, "InternalEnergy")).sum())
+    res["radiated_frac"] = float(isph.get("radiated_energy", 0.0)) / e_th
+    res["feedback_frac"] = float(isph.get("feedback_energy", 0.0)) / e_th
+    res["nH_max"] = float(n_e.max() / xe[np.argmax(n_e)])
     return res
 
 
@@ -234,7 +240,9 @@ def main():
             ("rho_002", "rho/rho_c (<0.02 r200, mass-weighted)", "%.4g"),
             ("S500", "S500 eq. (39) [keV cm^2]", "%.1f"), ("S0", "S0 fit [keV cm^2]", "%.4g"),
             ("S_inner", "S innermost shell [keV cm^2]", "%.4g"), ("S_inner_r", "  at r/r500", "%.3f"),
-            ("f_cold", "f_cold(<r200): T < %.0e K" % o.cold_T, "%.4f"), ("T_mw_200", "T mass-weighted (<r200) [K]", "%.4g")]
+            ("f_cold", "f_cold(<r200): T < %.0e K" % o.cold_T, "%.4f"), ("T_mw_200", "T mass-weighted (<r200) [K]", "%.4g"),
+            ("nH_max", "largest gas n_H [cm^-3]", "%.3g"), ("radiated_frac", "radiated / gas thermal energy now", "%.4f"),
+            ("feedback_frac", "SN feedback / gas thermal energy now", "%.4f")]
     print("%-40s %16s %16s %10s" % ("quantity", "radiative", "adiabatic", "rad/adi"))
     for k, name, fmt in keys:
         a, b = R["radiative"][k], R["adiabatic"][k]
