@@ -7,8 +7,9 @@
 //   VARIANT 0   no sources: the hydro step alone (density, gradients, forces, lists, tree, kicks)
 //           1   cooling only
 //           2   cooling + star formation + SNII + SNIa feedback
-//   REGIME  0   "floor": all gas at the 1e4 K floor (cooling exits early; with feedback, the
-//               heated neighbours of new stars cool back), the steady state of a cool core
+//   REGIME  0   "floor": all gas at the 1e4 K floor, the steady state of a cool core (the flow
+//               re-heats it slightly: ~2 implicit sub-steps back to the floor; with feedback, the
+//               heated neighbours of new stars collapse back)
 //           1   "collapse": T log-uniform in 1e4 .. 1e7 K, so that most of the gas cools through
 //               the 1e5 K peak to the floor during the run (t_cool << dt: the implicit solver's
 //               ~100 sub-steps per collapse), the worst case of the solver
