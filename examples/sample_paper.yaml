@@ -1,9 +1,9 @@
 # The paper's cluster sample (Valdarnini 2019, Sect. 3): four parent DM boxes of 1600, 800, 400
 # and 200 Mpc/h, the N_m = {28, 10, 33, 120} most massive haloes by M200 (191 clusters), 74^3
 # zoom lattices (gas + DM, boundary shell out to L_c), adiabatic ISPH and standard SPH, analysis
-# at z = 0.12 and 0 on the paper's 128^3 spectrum grid with the Table-2 filters. `radiative`
-# (the paper's cooling + star-formation runs) is refused by the validator: the engine has no
-# cooling / star formation yet.
+# at z = 0.12 and 0 on the paper's 128^3 spectrum grid with the Table-2 filters; `radiative`
+# (and `radiative_std`) add the paper's cooling + star-formation + feedback runs (Sect. 2.4;
+# examples/run_zoom_cluster_radiative.toml), at several times the cost of an adiabatic run.
 # Parents at 512^3: the 1600 Mpc/h box's particle mass is 2.5e12 Msun/h, so a 1e15 Msun
 # (7e14 Msun/h) cluster has ~280 particles inside r200 and the 200 Mpc/h box's least massive
 # (1.8e13 Msun/h) ~3600 -- enough to trace each cluster's Lagrangian region for the zoom.
@@ -35,7 +35,7 @@ zoom:
 run:
   dt_max: 0.0326
   theta: 0.5
-physics: [adiabatic, adiabatic_std]
+physics: [adiabatic, radiative, adiabatic_std]
 epochs: [0.0, 0.12]
 analysis:
   grid: 128

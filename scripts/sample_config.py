@@ -21,16 +21,17 @@ class SampleConfigError(ValueError):
     pass
 
 
-# Physics variants: the --set overrides of the zoom run. `radiative` is a known name that the
-# engine cannot run yet (no cooling / star formation, Sect. 2.4): refused with that reason.
+# Physics variants: the --set overrides of the zoom run. The radiative ones are the paper's
+# cooling runs (Sect. 2.4): cooling, star formation and SN feedback with the engine's defaults
+# (examples/run_zoom_cluster_radiative.toml); `radiative_std` is the paper's "CR STD" (Fig. 13).
+_RADIATIVE = ["cooling.enabled=true", "star_formation.enabled=true", "feedback.enabled=true"]
 PHYSICS = {
     "adiabatic": ["hydro.gradients=integral"],
     "adiabatic_std": ["hydro.gradients=standard"],
+    "radiative": ["hydro.gradients=integral"] + _RADIATIVE,
+    "radiative_std": ["hydro.gradients=standard"] + _RADIATIVE,
 }
-REFUSED_PHYSICS = {
-    "radiative": "needs radiative cooling and star formation (paper Sect. 2.4), which the engine does not "
-                 "have yet (a later issue); a 'radiative' run would be an adiabatic run under a false name",
-}
+REFUSED_PHYSICS = {}
 FILTER_METHODS = ("tsc", "th1", "th2", "bspline-delta", "bspline-eta", "bspline-mw", "th-ns")
 
 # Schema: key -> (type, default or REQUIRED, (min, max) or None, doc). Nested dicts are sections.

@@ -15,7 +15,9 @@ physics variant, at z = 0 unless said:
   fig09_energies.png       E_th, E_kin, E_turb of RX [rho_c sigma200^2]          Fig. 9
   fig10_enstrophy.png      f_omega (eq. 41) and enstrophy (eq. 40) of RX         Fig. 10
   fig11_enstrophy_sources.png  the eq. (43) terms at each epoch (rows), RX / PT (columns)  Fig. 11
-Not made (figures/missing.txt says why): Figs. 5 and 12 (radiative runs), Fig. 4 or 3 (the other
+  fig05_spectra_cooling.png    Fig. 3 for the radiative variants (cooling runs)     Fig. 5
+  fig12_enstrophy_sources_cooling.png  Fig. 11 for the first radiative variant      Fig. 12
+Not made (figures/missing.txt says why): Figs. 5 and 12 without a radiative variant, Fig. 4 or 3 (the other
 spectrum weighting: one weighting per sample run), the H_B / H_ns curves of Figs. 2-3, 7-8 unless
 those methods are in analysis.methods.
 """
@@ -32,7 +34,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import sample_config  # noqa: E402
 from sample_ensemble import read_ensemble  # noqa: E402
 
-COL = {"adiabatic": "C0", "adiabatic_std": "C2"}
+COL = {"adiabatic": "C0", "adiabatic_std": "C2", "radiative": "C3", "radiative_std": "C4"}
 SUBS = ("RX", "PT")
 
 
@@ -74,6 +76,55 @@ def save(fig, axs, path, logy=True):
     plt.close(fig)
 
 
+def spectra(ens, cfg, phys, methods, path):
+    """E(k~) of v and delta v and Psi = E_c / E per subsample for the variants `phys` (Figs. 3-5)."""
+    g = lambda ph, s, q, z=0.0: ens.get((ph, z, s, q))  # noqa: E731
+    w = cfg["analysis"]["weight"]
+    fig, axs = plt.subplots(2, 2, figsize=(10, 7), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    for j, s in enumerate(SUBS):
+        for ph in phys:
+            ls_std = ":" if ph.endswith("_std") else "-"
+            curve(axs[0, j], g(ph, s, "spec_v_E"), "k", f"v, {ph}", ls=ls_std, fill=False)
+            curve(axs[0, j], g(ph, s, "spec_dv_E"), COL.get(ph, "C1"), f"delta v ({methods[0]}), {ph}", ls=ls_std)
+            curve(axs[1, j], g(ph, s, "spec_dv_Psi"), COL.get(ph, "C1"), f"{ph}", ls=ls_std, logy=False)
+        k = np.array([2.0, cfg["analysis"]["grid"] / 2])
+        axs[0, j].plot(k, 1e-3 * (k / 2) ** (-5 / 3), "k--", lw=0.8, label="k^-5/3")
+        axs[0, j].set_title(f"{s}: {w}-weighted spectra (eq. 25)")
+        axs[1, j].set_xlabel("k~ = k L_sp / 2 pi")
+        axs[1, j].set_xscale("log")
+        axs[1, j].set_ylabel("Psi = E_c / E")
+        axs[0, j].set_xscale("log")
+        axs[0, j].set_yscale("log")
+    for ax in np.ravel(axs):
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def enstrophy_sources(ens, cfg, ph, path):
+    """The eq. (43) terms at each epoch (rows), RX / PT (columns), for one variant (Figs. 11-12)."""
+    ep = cfg["epochs"]
+    fig, axs = plt.subplots(len(ep), 2, figsize=(10, 3.6 * len(ep)), squeeze=False)
+    terms = ("F_adv", "F_stretch", "F_comp", "F_baroc", "F_diss")
+    for i, z in enumerate(ep):
+        for j, s in enumerate(SUBS):
+            ax = axs[i, j]
+            for t, c in zip(terms, ("C0", "C1", "C2", "C3", "C4")):
+                curve(ax, ens.get((ph, z, s, "prof_" + t)), c, t, logy=False, fill=(t == "F_baroc"))
+            ax.set_xscale("log")
+            ax.set_yscale("symlog", linthresh=1e-2)
+            ax.set_title(f"{s}, z = {z:.2f}, {ph}")
+            ax.set_xlabel("r / r200")
+            ax.set_ylabel("[(sigma200 / r200)^3]")
+            if ax.get_legend_handles_labels()[0]:
+                ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main(argv):
     if len(argv) != 3:
         print(__doc__, file=sys.stderr)
@@ -103,29 +154,16 @@ def main(argv):
     made.append("fig02_filter_lengths.png")
 
     w = cfg["analysis"]["weight"]
-    fig, axs = plt.subplots(2, 2, figsize=(10, 7), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
-    for j, s in enumerate(SUBS):
-        for ph in phys:
-            ls_std = ":" if ph.endswith("_std") else "-"
-            curve(axs[0, j], g(ph, s, "spec_v_E"), "k", f"v, {ph}", ls=ls_std, fill=False)
-            curve(axs[0, j], g(ph, s, "spec_dv_E"), COL.get(ph, "C1"), f"delta v ({methods[0]}), {ph}", ls=ls_std)
-            curve(axs[1, j], g(ph, s, "spec_dv_Psi"), COL.get(ph, "C1"), f"{ph}", ls=ls_std, logy=False)
-        k = np.array([2.0, cfg["analysis"]["grid"] / 2])
-        axs[0, j].plot(k, 1e-3 * (k / 2) ** (-5 / 3), "k--", lw=0.8, label="k^-5/3")
-        axs[0, j].set_title(f"{s}: {w}-weighted spectra (eq. 25)")
-        axs[1, j].set_xlabel("k~ = k L_sp / 2 pi")
-        axs[1, j].set_xscale("log")
-        axs[1, j].set_ylabel("Psi = E_c / E")
-        axs[0, j].set_xscale("log")
-        axs[0, j].set_yscale("log")
-    for ax in np.ravel(axs):
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=7)
-    fig.tight_layout()
+    # Figs. 3/4 show the adiabatic variants, Fig. 5 the radiative ones (the paper's cooling runs).
+    adiabatic = [p for p in phys if not p.startswith("radiative")]
+    radiative = [p for p in phys if p.startswith("radiative")]
     name = "fig03_spectra.png" if w == "density" else "fig04_spectra.png"
-    fig.savefig(os.path.join(out, name), dpi=110)
-    plt.close(fig)
-    made.append(name)
+    if adiabatic:
+        spectra(ens, cfg, adiabatic, methods, os.path.join(out, name))
+        made.append(name)
+    if radiative:
+        spectra(ens, cfg, radiative, methods, os.path.join(out, "fig05_spectra_cooling.png"))
+        made.append("fig05_spectra_cooling.png")
 
     fig, axs = panels("structure functions", "S2 / sigma200^2")
     for ax, s in zip(axs, SUBS):
@@ -179,28 +217,17 @@ def main(argv):
     plt.close(fig)
     made.append("fig10_enstrophy.png")
 
-    ep = cfg["epochs"]
-    fig, axs = plt.subplots(len(ep), 2, figsize=(10, 3.6 * len(ep)), squeeze=False)
-    terms = ("F_adv", "F_stretch", "F_comp", "F_baroc", "F_diss")
-    for i, z in enumerate(ep):
-        for j, s in enumerate(SUBS):
-            ax = axs[i, j]
-            for t, c in zip(terms, ("C0", "C1", "C2", "C3", "C4")):
-                curve(ax, g(phys[0], s, "prof_" + t, z), c, t, logy=False, fill=(t == "F_baroc"))
-            ax.set_xscale("log")
-            ax.set_yscale("symlog", linthresh=1e-2)
-            ax.set_title(f"{s}, z = {z:.2f}, {phys[0]}")
-            ax.set_xlabel("r / r200")
-            ax.set_ylabel("[(sigma200 / r200)^3]")
-            if ax.get_legend_handles_labels()[0]:
-                ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "fig11_enstrophy_sources.png"), dpi=110)
-    plt.close(fig)
-    made.append("fig11_enstrophy_sources.png")
+    if adiabatic:
+        enstrophy_sources(ens, cfg, adiabatic[0], os.path.join(out, "fig11_enstrophy_sources.png"))
+        made.append("fig11_enstrophy_sources.png")
+    if radiative:
+        enstrophy_sources(ens, cfg, radiative[0], os.path.join(out, "fig12_enstrophy_sources_cooling.png"))
+        made.append("fig12_enstrophy_sources_cooling.png")
 
-    missing = ["fig05, fig12: need radiative (cooling + star formation) runs, which the engine does not have",
-               ("fig04" if w == "density" else "fig03") + ": the other spectrum weighting (analysis.weight = "
+    missing = [] if radiative else ["fig05, fig12: add a radiative variant (cooling + star formation) to physics"]
+    if not adiabatic:
+        missing.append("fig03/fig04, fig11: add an adiabatic variant to physics")
+    missing += [("fig04" if w == "density" else "fig03") + ": the other spectrum weighting (analysis.weight = "
                + ("volume" if w == "density" else "density") + ") needs a second sample analysis"]
     for m, lab in (("bspline-delta", "H_B^Delta"), ("th-ns", "H_th^ns")):
         if m not in methods:

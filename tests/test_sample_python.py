@@ -155,8 +155,10 @@ raises(lambda: sc.validate(mod(["boxes", 0, "sise"], 1.0)), sc.SampleConfigError
 raises(lambda: sc.validate(mod(["zoom", "n_lattice"], 2)), sc.SampleConfigError, "zoom.n_lattice: 2 out of range", "out of range")
 raises(lambda: sc.validate(mod(["zoom", "n_lattice"], "12")), sc.SampleConfigError, "zoom.n_lattice: must be of type integer", "wrong type")
 raises(lambda: sc.validate(mod(["zoom", "n_lattice"], KeyError)), sc.SampleConfigError, "zoom.n_lattice: required", "missing key")
-raises(lambda: sc.validate(mod(["physics"], ["adiabatic", "radiative"])), sc.SampleConfigError,
-       "cooling and star formation", "radiative refused with the reason")
+c_rad = sc.validate(mod(["physics"], ["adiabatic", "radiative", "radiative_std"]))
+check(c_rad["physics"] == ["adiabatic", "radiative", "radiative_std"] and
+      "cooling.enabled=true" in sc.PHYSICS["radiative"] and "hydro.gradients=standard" in sc.PHYSICS["radiative_std"],
+      "validator: the radiative variants (cooling + SF + feedback) are accepted")
 raises(lambda: sc.validate(mod(["physics"], ["mhd"])), sc.SampleConfigError, "physics: 'mhd' is not one of", "unknown physics")
 raises(lambda: sc.validate(mod(["epochs"], [0.12])), sc.SampleConfigError, "epochs: must contain 0", "epochs without 0")
 raises(lambda: sc.validate(mod(["selection"], {"rule": "random"})), sc.SampleConfigError, "selection.rule", "bad rule")

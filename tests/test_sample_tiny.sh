@@ -12,7 +12,7 @@
 #      their mtimes; the rerun's log has only the missing zoom runs), and give an ensemble.csv
 #      and classification.csv identical to A's;
 #   the Slurm profile: snakemake -n --profile workflow/profiles/slurm on the paper's configuration;
-#   bad configurations (unknown key, radiative physics) stop with exit 2 naming the key.
+#   bad configurations (unknown key, unknown physics, out of range) stop with exit 2 naming the key.
 # One thread per job (threads_per_job = 1), so the runs are deterministic. ~2 min on an idle
 # 2-core machine (two full tiny samples).
 # Usage: test_sample_tiny.sh ISPH_BINARY WORK_DIR [SOURCE_DIR]
@@ -110,9 +110,9 @@ else fail "Slurm dry run"; tail -20 "$W/dry.log"; fi
 
 # ---------------- bad configurations: exit 2 naming the key, nothing run
 config "$W/bad1" "$W/bad1.yaml" 'c["zoom"]["n_latice"] = 12'
-config "$W/bad2" "$W/bad2.yaml" 'c["physics"] = ["adiabatic", "radiative"]'
+config "$W/bad2" "$W/bad2.yaml" 'c["physics"] = ["adiabatic", "mhd"]'
 config "$W/bad3" "$W/bad3.yaml" 'c["boxes"][0]["n"] = 3'
-for b in "bad1:zoom.n_latice: unknown key" "bad2:cooling and star formation" "bad3:boxes\[0\].n: 3 out of range"; do
+for b in "bad1:zoom.n_latice: unknown key" "bad2:physics: 'mhd' is not one of" "bad3:boxes\[0\].n: 3 out of range"; do
   name=${b%%:*}; pat=${b#*:}
   "$SRC/scripts/run_sample.sh" "$W/$name.yaml" 1 > "$W/$name.out" 2> "$W/$name.err"
   rc=$?
