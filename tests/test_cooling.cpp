@@ -351,6 +351,15 @@ TEST(Cooling, TemperatureIonisationAndRate) {
   EXPECT_FALSE(cf.within_table(0.1));
   EXPECT_FALSE(cf.within_table(-1e-3));
   EXPECT_EQ(cf.lambda_norm(1e6, 0.1), cf.lambda_norm(1e6, cf.z_max()));
+  // state(): the three quantities of one T(u) solve equal the separate calls.
+  for (double l = 3.5; l <= 8.5; l += 0.25)
+    for (double Z : {0.0, 0.006}) {
+      const double u = cool.u_from_temperature(std::pow(10.0, l)), rho = 1e-3;
+      const Cooling::State st = cool.state(rho, u, Z);
+      EXPECT_EQ(st.T, cool.temperature(u));
+      EXPECT_EQ(st.x_e, cool.electron_abundance(u));
+      EXPECT_EQ(st.t_cool, cool.cooling_time(rho, u, Z));
+    }
 }
 
 TEST(Cooling, BadInput) {

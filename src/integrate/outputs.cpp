@@ -115,14 +115,15 @@ void Simulation::write_snapshot(int index) {
 
 void Simulation::maybe_outputs(bool force_final) {
   const double t = tau();  // energy_interval is in timeline units (ln a when comoving)
-  if (energy_interval_ <= 0 || t >= next_energy_time_ - 1e-12 * std::max(1.0, std::abs(t)) || force_final) {
+  const bool at_end = ti_current_ >= timeline_.ti_end;
+  // A row at every energy_interval and always one at t_end (the final budgets).
+  if (energy_interval_ <= 0 || t >= next_energy_time_ - 1e-12 * std::max(1.0, std::abs(t)) || force_final || at_end) {
     predict_all_gas();
     const auto et = phases_.scope("energy log");
     energy_.write(energy());
     if (energy_interval_ > 0)
       while (next_energy_time_ <= t + 1e-12 * std::max(1.0, std::abs(t))) next_energy_time_ += energy_interval_;
   }
-  const bool at_end = ti_current_ >= timeline_.ti_end;
   if (snap_ticks_ > 0 && ti_current_ % snap_ticks_ == 0 && !at_end)
     write_snapshot(static_cast<int>(ti_current_ / snap_ticks_));
   if (at_end) {

@@ -99,9 +99,10 @@ void SourceTerms::cool(Particles& p, const SourceStep& s, std::vector<double>& t
     g.entropy_pred[i] = A;
     g.pressure[i] = gas.pressure(A, rho_c);
     g.sound_speed[i] = gas.sound_speed(g.pressure[i], rho_c, a);
-    g.electron_abundance[i] = cooling_->electron_abundance(st.u);
-    temp[static_cast<std::size_t>(k)] = cooling_->temperature(st.u);
-    t_cool[static_cast<std::size_t>(k)] = cooling_->cooling_time(rho, st.u, Z);
+    const Cooling::State cs = cooling_->state(rho, st.u, Z);  // one T(u) solve
+    g.electron_abundance[i] = cs.x_e;
+    temp[static_cast<std::size_t>(k)] = cs.T;
+    t_cool[static_cast<std::size_t>(k)] = cs.t_cool;
   }
   double sum = 0;  // in index order: the same for any thread count
   for (double r : rad) sum += r;

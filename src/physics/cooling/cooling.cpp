@@ -123,6 +123,15 @@ double Cooling::cooling_rate(double rho, double u, const MetalWeights& mw) const
 
 double Cooling::du_dt(double rho, double u, double Z) const { return -cooling_rate(rho, u, table_.metal_weights(Z)); }
 
+Cooling::State Cooling::state(double rho, double u, double Z) const {
+  State s;
+  s.T = temperature(u);
+  s.x_e = x_e(s.T);
+  const double c = u > u_floor_ ? rate_factor_ * rho * s.x_e * table_.lambda_norm(s.T, table_.metal_weights(Z)) : 0.0;
+  s.t_cool = c > 0 ? u / c : std::numeric_limits<double>::infinity();
+  return s;
+}
+
 double Cooling::cooling_time(double rho, double u, double Z) const {
   const double c = cooling_rate(rho, u, table_.metal_weights(Z));
   return c > 0 ? u / c : std::numeric_limits<double>::infinity();

@@ -62,6 +62,11 @@ class Cooling {
   double du_dt(double rho, double u, double Z) const;
   // u / |du_dt| in code time; +infinity at or below the floor.
   double cooling_time(double rho, double u, double Z) const;
+  // temperature, electron_abundance and cooling_time of one state with one T(u) solve.
+  struct State {
+    double T, x_e, t_cool;
+  };
+  State state(double rho, double u, double Z) const;
 
   struct Step {
     double u;         // after dt
