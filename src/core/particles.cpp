@@ -85,50 +85,41 @@ void Particles::permute(std::size_t first, std::span<const uint32_t> perm) {
 // Star formation: structural changes of the particle set.
 
 namespace {
-// v[to] = v[from] for every allocated field of `owner`.
-void move_fields(Particles& p, FieldOwner owner, std::size_t from, std::size_t to) {
+// Calls fn(column) for every component array (std::vector<T>&) of the fields of `owner`.
+template <class Fn>
+void for_each_column(Particles& p, FieldOwner owner, Fn&& fn) {
   for (const ParticleField& f : particle_fields()) {
     if (f.owner != owner) continue;
     dispatch_kind(f.kind, [&](auto t) {
       using T = decltype(t);
-      for (int c = 0; c < f.ncomp; ++c) {
-        auto& v = column_of<T>(f, p, c);
-        if (!v.empty()) v[to] = v[from];
-      }
+      for (int c = 0; c < f.ncomp; ++c) fn(column_of<T>(f, p, c));
     });
   }
+}
+
+// v[to] = v[from] for every allocated field of `owner`.
+void move_fields(Particles& p, FieldOwner owner, std::size_t from, std::size_t to) {
+  for_each_column(p, owner, [&](auto& v) {
+    if (!v.empty()) v[to] = v[from];
+  });
 }
 
 // Resizes every allocated field of `owner` to n. Growth reserves n/16 (at least 1024) more, so
 // a run of spawns costs O(1) copies per spawn with 6% spare memory, not std::vector's doubling
 // of every array at the first spawn.
 void resize_fields(Particles& p, FieldOwner owner, std::size_t n) {
-  for (const ParticleField& f : particle_fields()) {
-    if (f.owner != owner) continue;
-    dispatch_kind(f.kind, [&](auto t) {
-      using T = decltype(t);
-      for (int c = 0; c < f.ncomp; ++c) {
-        auto& v = column_of<T>(f, p, c);
-        if (v.empty() && n > 0) continue;  // not allocated (Storage::Analysis)
-        if (n > v.capacity()) v.reserve(n + std::max<std::size_t>(1024, n / 16));
-        v.resize(n, T{});
-      }
-    });
-  }
+  for_each_column(p, owner, [&](auto& v) {
+    if (v.empty() && n > 0) return;  // not allocated (Storage::Analysis)
+    if (n > v.capacity()) v.reserve(n + std::max<std::size_t>(1024, n / 16));
+    v.resize(n);
+  });
 }
 
 // Rotates every allocated field of `owner` right by r (the last r values first).
 void rotate_fields(Particles& p, FieldOwner owner, std::size_t r) {
-  for (const ParticleField& f : particle_fields()) {
-    if (f.owner != owner) continue;
-    dispatch_kind(f.kind, [&](auto t) {
-      using T = decltype(t);
-      for (int c = 0; c < f.ncomp; ++c) {
-        auto& v = column_of<T>(f, p, c);
-        if (!v.empty() && r % v.size() != 0) std::rotate(v.begin(), v.end() - r % v.size(), v.end());
-      }
-    });
-  }
+  for_each_column(p, owner, [&](auto& v) {
+    if (!v.empty() && r % v.size() != 0) std::rotate(v.begin(), v.end() - r % v.size(), v.end());
+  });
 }
 
 // Appends one star to the allocated star arrays (every star field is listed here).

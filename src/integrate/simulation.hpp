@@ -174,6 +174,7 @@ class Simulation {
   std::chrono::steady_clock::time_point wall_start_;
   double t_wall_start_sim_ = 0;
   std::size_t isph_fallbacks_logged_ = 0;
+  std::size_t z_clamped_logged_ = 0;
   std::size_t h_limited_logged_ = 0;
 };
 

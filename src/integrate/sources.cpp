@@ -2,6 +2,8 @@
 // step's active particles, their physical step lengths, the neighbour lists and the gas tree to
 // SourceTerms::apply, and keeps its own per-particle arrays in step when stars are spawned or
 // gas particles are converted into stars. The physics itself lives in src/physics.
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -58,6 +60,11 @@ void Simulation::apply_sources() {
   s.predict = [this](std::span<const uint32_t> idx) { predict_gas(idx); };
   pending_ = sources_->apply(p_, s);
   for (uint32_t i : nl_owner_) pos_in_list_[i] = -1;
+  if (sources_->clamped_metallicity() > z_clamped_logged_) {
+    log_->warn("cooling: {} particle updates so far had Z above the top Sutherland & Dopita table "
+               "(Z_sun 10^0.5); Lambda was taken at its edge", sources_->clamped_metallicity());
+    z_clamped_logged_ = sources_->clamped_metallicity() * 2;
+  }
   // A new star is active now (its step ends now, as its parent's): it gets its own step in
   // assign_time_steps, and the parent's acceleration less the hydro part (stars feel gravity
   // only). Active gas k is active_all_[k] (gas first, both lists ascending).
