@@ -456,6 +456,21 @@ TEST(InitialConditionsReader, GoodFileAndOptions) {
   noh.hsml = false;
   write_ics(path, noh);
   EXPECT_FALSE(read_initial_conditions(path).has_smoothing_length);
+  EXPECT_FALSE(read_initial_conditions(path).has_density);
+
+  // PartType0/Density (hydro.continuity_initial_density = "ics"): read where given; all zeros
+  // (what many ICs writers put there) reads as absent.
+  IcsSpec rho;
+  rho.mutate = [](h5::Group& r) { r.open_group("PartType0").write_dataset<double>("Density", std::vector<double>(8, 3.5)); };
+  write_ics(path, rho);
+  {
+    const InitialConditions icr = read_initial_conditions(path);
+    EXPECT_TRUE(icr.has_density);
+    EXPECT_EQ(icr.particles.gas.rho, std::vector<double>(8, 3.5));
+  }
+  rho.mutate = [](h5::Group& r) { r.open_group("PartType0").write_dataset<double>("Density", std::vector<double>(8, 0.0)); };
+  write_ics(path, rho);
+  EXPECT_FALSE(read_initial_conditions(path).has_density);
 }
 
 // Radiative ICs (issue 10): gas Metallicity and InitialMass, stars with their fields; the defaults
@@ -575,6 +590,10 @@ TEST(InitialConditionsReader, BadInputsNameTheDataset) {
   check(st, {"PartType4/Metallicity", "particle 1"});
   st.mutate = [](h5::Group& r) { r.open_group("PartType4").write_dataset<double>("InitialMass", std::vector<double>{-1, 1}); };
   check(st, {"PartType4/InitialMass", "particle 0"});
+  s.mutate = [](h5::Group& r) {
+    r.open_group("PartType0").write_dataset<double>("Density", std::vector<double>{1, 1, 1, 1, 0, 1, 1, 1});
+  };
+  check(s, {"PartType0/Density", "particle 4", "> 0"});
   IcsSpec nou;
   nou.u = false;
   check(nou, {"PartType0/InternalEnergy", "missing"});

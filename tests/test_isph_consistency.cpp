@@ -12,6 +12,7 @@
 #include <random>
 #include <cstdlib>
 
+#include "core/error.hpp"
 #include "core/initial_conditions.hpp"
 #include "hydro/params.hpp"
 #include "integrate/simulation.hpp"
@@ -111,9 +112,21 @@ TEST(IsphConsistency, LatticeJumpTubeStrong) {
   const auto es = run_jump_tube(tube, 0.1, "jump_strong_std", {"hydro.gradients=standard"});
   const auto ec = run_jump_tube(tube, 0.1, "jump_strong_cont",
                                 {"hydro.gradients=integral", "hydro.isph_momentum=continuity"});
+  // hydro.continuity_initial_density = "ics": the continuity density starts from the lattices'
+  // exact densities instead of the summation density smoothed across the jump.
+  const auto ex = run_jump_tube(tube, 0.1, "jump_strong_cont_ics",
+                                {"hydro.gradients=integral", "hydro.isph_momentum=continuity",
+                                 "hydro.continuity_initial_density=ics"});
   print("jump 8/100 ISPH volume_entropy_corrected", ei);
   print("jump 8/100 standard", es);
   print("jump 8/100 ISPH continuity", ec);
+  print("jump 8/100 ISPH continuity, ICs density", ex);
+  // Measured: 0.0236 / 0.0264 / 0.0410, better than from the summation density in all three.
+  EXPECT_LE(ex.rho, ec.rho);
+  EXPECT_LE(ex.p, ec.p);
+  EXPECT_LE(ex.v, ec.v);
+  EXPECT_LT(ex.ahead_rho, 0.01);
+  EXPECT_LT(ex.ahead_p, 0.02);
   // Measured: continuity 0.0252 / 0.0300 / 0.0471, the best of the three in rho, P and v.
   EXPECT_LE(ec.rho, es.rho);
   EXPECT_LE(ec.p, es.p);
@@ -125,6 +138,24 @@ TEST(IsphConsistency, LatticeJumpTubeStrong) {
   EXPECT_LE(ei.v, es.v);
   EXPECT_LT(ei.ahead_rho, 0.01);
   EXPECT_LT(ei.ahead_p, 0.02);
+}
+
+// hydro.continuity_initial_density = "ics" on ICs without a density is a configuration error
+// naming the key (not a silent fall-back to the summation density).
+TEST(IsphConsistency, IcsDensityRequiresDensityInTheIcs) {
+  auto ic = make_jump_tube(JumpTube{});
+  ic.has_density = false;
+  auto cfg = run_config("[run]\nt_end = 0.1\n[output]\ndir = \"x\"\n", "ics_rho_missing",
+                        {"hydro.continuity_initial_density=ics"});
+  integrate::RunOptions o;
+  o.quiet = true;
+  try {
+    integrate::Simulation sim(std::move(cfg), o, std::move(ic));
+    FAIL() << "expected a ConfigError";
+  } catch (const isph::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("hydro.continuity_initial_density"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no gas density"), std::string::npos) << e.what();
+  }
 }
 
 // The removed boolean hydro.isph_energy_correction is an error that names its replacement.

@@ -98,7 +98,8 @@ std::string density_ratio(const Particles& run, const hydro::HydroParams& hp, do
 
 // Every ISPH force form and standard SPH on the hard set-ups, one table (docs/VALIDATION.md,
 // issue 9; ~25 min on 2 threads). SCHEMES selects schemes by substring (e.g. SCHEMES=continuity),
-// PROBLEMS problems likewise (jump, sod, sedov, square, gresho), EXTRA adds one key=value.
+// PROBLEMS problems likewise (jump, sod, sedov, square, gresho), EXTRA adds key=value overrides
+// separated by ';'.
 // Asserts, when both continuity and standard SPH ran, the claims docs/VALIDATION.md makes of the
 // table: continuity's strong jump tube no worse than standard SPH in rho, P and v, its Sedov
 // energy error below 0.5% on glass and lattice, its Gresho error below standard SPH's.
@@ -116,7 +117,14 @@ TEST(ValidateIsphForms, SchemeMatrix) {
     if (sel && std::string(sel).find(s.name) == std::string::npos) continue;
     std::vector<std::string> set = {std::string("hydro.gradients=") + s.gradients,
                                     std::string("hydro.isph_momentum=") + s.momentum};
-    if (const char* extra = std::getenv("EXTRA")) set.push_back(extra);  // one more key=value
+    if (const char* extra = std::getenv("EXTRA")) {  // more key=value, separated by ';'
+      std::string e = extra;
+      for (std::size_t a = 0, b; a < e.size(); a = b + 1) {
+        b = e.find(';', a);
+        if (b == std::string::npos) b = e.size();
+        if (b > a) set.push_back(e.substr(a, b - a));
+      }
+    }
     integrate::RunOptions o;
     o.quiet = true;
     if (want("jump")) {
@@ -225,7 +233,11 @@ TEST(ValidateIsphForms, SchemeMatrix) {
   }
   const auto has = [&](const std::string& k) { return got.count("continuity " + k) && got.count("standard " + k); };
   for (const char* q : {"jump8 rho", "jump8 p", "jump8 v", "gresho"})
-    if (has(q)) EXPECT_LE(got["continuity " + std::string(q)], got["standard " + std::string(q)]) << q;
+    if (has(q)) {
+      EXPECT_LE(got["continuity " + std::string(q)], got["standard " + std::string(q)]) << q;
+    }
   for (const char* q : {"sedov_glass dE", "sedov_lattice dE"})
-    if (got.count(std::string("continuity ") + q)) EXPECT_LT(std::abs(got[std::string("continuity ") + q]), 0.005) << q;
+    if (got.count(std::string("continuity ") + q)) {
+      EXPECT_LT(std::abs(got[std::string("continuity ") + q]), 0.005) << q;
+    }
 }

@@ -13,6 +13,7 @@ struct InitialConditions {
   Particles particles;
   std::vector<double> internal_energy;  // per gas particle
   bool has_smoothing_length = false;    // gas.h holds a usable first guess
+  bool has_density = false;             // gas.rho holds the source's density (exact for test problems)
   bool has_metallicity = false;         // gas.metallicity came from the source (else 0: the caller fills it)
   std::string description;              // e.g. "sod (lattice, 64 per unit length)" or the file path
 };

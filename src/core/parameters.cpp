@@ -118,6 +118,11 @@ Schema build() {
   s.add(ranged(def("hydro.continuity_max_ratio", T::Float, 1.5,
                    "isph_momentum = continuity: the continuity density is kept within this factor of the "
                    "summation density (eq. 1), at fixed u (energy conserved) where it strays further"), 1.0, {}, true));
+  s.add(choice(def("hydro.continuity_initial_density", T::String, std::string("summation"),
+                   "isph_momentum = continuity: the density the integration starts from: summation "
+                   "(eq. 1 on the ICs) or ics (the density the ICs carry: exact for the built-in problems, "
+                   "PartType0/Density of an ICs file; an error where the ICs have none)"),
+               {"summation", "ics"}));
   s.add(opt("hydro.isph_energy_correction", T::Bool,
             "removed: setting it is an error naming its replacement, hydro.isph_momentum"));
   s.add(ranged(def("hydro.min_entropy", T::Float, 0.0, "floor on A (0: none)"), 0.0, {}));

@@ -35,6 +35,7 @@ HydroParams HydroParams::from_config(const Config& cfg) {
   p.isph_condition_max = cfg.get_float("hydro.isph_condition_max");
   p.min_entropy = cfg.get_float("hydro.min_entropy");
   p.continuity_max_ratio = cfg.get_float("hydro.continuity_max_ratio");
+  p.continuity_ics_density = cfg.get_string("hydro.continuity_initial_density") == "ics";
   if (cfg.has("hydro.isph_energy_correction"))
     cfg.fail("hydro.isph_energy_correction",
              "removed: replaced by hydro.isph_momentum = \"eq13_entropy_corrected\" (what true "

@@ -73,6 +73,7 @@ struct HydroParams {
   double min_entropy = 0.0;          // floor on A (applied by the integrator)
   double continuity_max_ratio = 1.5; // continuity form: |ln(rho/rho_sum)| <= ln of this (kick_drift.cpp)
   IsphMomentum isph_momentum = IsphMomentum::Continuity;  // forces.cpp; the integrator's density
+  bool continuity_ics_density = false; // continuity form: start from the ICs' density (simulation.cpp)
   // Not in the configuration: solver controls.
   DensitySolver density_solver = DensitySolver::Newton;
   int newton_max_iter = 20;          // then bisection on the bracket

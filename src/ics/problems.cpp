@@ -169,6 +169,7 @@ InitialConditions finish(Builder& b, const Box& box, const Common& c, std::strin
     ic.internal_energy[i] = eos::IdealGas{c.gamma}.u_from_pressure(b.pressure[i], b.rho[i]);
   }
   ic.has_smoothing_length = true;
+  ic.has_density = true;
   std::ostringstream o;
   o << description << " (" << (c.arrangement == Arrangement::Glass ? "glass" : "lattice") << ", "
     << c.resolution << " per unit length, " << n << " particles)";

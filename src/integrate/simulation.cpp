@@ -258,7 +258,19 @@ void Simulation::start_from_ics(InitialConditions ics) {
   if (ng > 0) {
     const hydro::Expansion ex = expansion();
     gas_tree_.build(p_.x.data(), p_.y.data(), p_.z.data(), ng, p_.box);
+    // hydro.continuity_initial_density = "ics": the continuity density starts from the ICs' own
+    // density (not smoothed across contacts); eq. (2) still sets h and the summation density.
+    const bool ics_rho = hp_.continuity_density() && hp_.continuity_ics_density;
+    if (ics_rho && !ics.has_density)
+      cfg_.fail("hydro.continuity_initial_density",
+                "\"ics\", but the ICs (" + ics.description + ") carry no gas density (PartType0/Density)");
+    std::vector<double> rho_ics;
+    if (ics_rho) rho_ics.assign(g.rho.begin(), g.rho.end());
     hydro::compute_density(p_, gas_tree_, all_gas, hp_, hstats_, ex);
+    if (ics_rho) {
+      rho_sum_.assign(g.rho.begin(), g.rho.end());
+      std::copy(rho_ics.begin(), rho_ics.end(), g.rho.begin());
+    }
     // A of the ICs' u; then P = A rho^gamma. Comoving: the ICs' u is physical (GADGET
     // convention) and rho = rho_c / a^3 (eos::IdealGas).
     const eos::IdealGas gas{hp_.gamma};

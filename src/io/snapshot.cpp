@@ -531,6 +531,19 @@ InitialConditions read_initial_conditions(const std::string& path, const ReadOpt
       for (std::size_t i = 0; i < n; ++i) p.gas.h[i] = (*h)[i] / kSupportPerH;
       ics.has_smoothing_length = true;
     }
+    // Density (optional): the starting density of hydro.continuity_initial_density = "ics".
+    // ICs writers often fill it with zeros: all zeros reads as absent.
+    const auto rho = optional_dataset(fs, 0, "Density");
+    if (rho && std::any_of(rho->begin(), rho->end(), [](double r) { return r != 0.0; })) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!std::isfinite((*rho)[i]) || (*rho)[i] <= 0)
+          throw InputError(path, "PartType0/Density",
+                           "particle " + std::to_string(i) + " has rho = " + std::to_string((*rho)[i]) +
+                               " (must be > 0 and finite)");
+        p.gas.rho[i] = (*rho)[i];
+      }
+      ics.has_density = true;
+    }
   }
   if (!ids_given)  // sequential IDs when any file lacks them (mixing would risk duplicates)
     for (std::size_t i = 0; i < p.size(); ++i) p.id[i] = i + 1;

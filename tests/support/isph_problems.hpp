@@ -146,6 +146,7 @@ inline InitialConditions make_jump_tube(const JumpTube& t) {
   block(t.res, t.nc, d, 0.5, 1.0, t.p_dense);
   block(nxs, ncs, ds, 1.5, t.rho_sparse(), t.p_sparse);
   ic.has_smoothing_length = true;
+  ic.has_density = true;
   ic.description = "lattice-jump shock tube";
   return ic;
 }
