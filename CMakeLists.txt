@@ -58,7 +58,12 @@ function(isph_module name)
 endfunction()
 
 add_library(isph_flags INTERFACE)
-target_compile_options(isph_flags INTERFACE ${ISPH_ARCH_FLAGS} -Wall -Wextra)
+# -fno-math-errno -fno-trapping-math: sqrt need not set errno and floating-point operations are
+# assumed not to trap (nothing here reads errno or enables FP traps). Neither changes the value
+# of any operation, but without them GCC 12 if-converts no comparison or sqrt inside an
+# `omp simd` loop, and every neighbour and tree loop ran scalar (the -fopt-info report's
+# "loop vectorized" lines were the reduction set-up, the loop itself "control flow in loop").
+target_compile_options(isph_flags INTERFACE ${ISPH_ARCH_FLAGS} -fno-math-errno -fno-trapping-math -Wall -Wextra)
 target_link_libraries(isph_flags INTERFACE OpenMP::OpenMP_CXX fmt::fmt spdlog::spdlog)
 
 add_library(isph_hdf5 INTERFACE)

@@ -5,6 +5,7 @@
 // mass (d = x_target - com, S = sum m s s^T) is, to second order,
 //   Phi = -G [M g + (tr S g1 + d.S.d g2) / 2]
 //   a   =  G [M g1 d + (tr S g2 d + 2 g2 S d + g3 (d.S.d) d) / 2].
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -71,6 +72,25 @@ struct TruncationTable {
     ev = e[k] + f * (e[k + 1] - e[k]);
   }
 };
+
+// E and e of a TruncationTable at x = r / r_s, branch-free for the vectorised tree loops (E_tab
+// = table.E.data(), e_tab = table.e.data(), inv_dx = table.inv_dx): 0 beyond x_max. The tree
+// builds the table to x_max = 2 r_cut / r_s + 1, twice the cutoff: only nodes whose box reaches
+// within r_cut of a target group get here, and their centres of mass lie beyond 2 r_cut only for
+// nodes larger than r_cut (erfc(r_cut / r_s) ~ 1e-3 at the default r_cut). (The clamp is on the
+// integer index: GCC 12 vectorises that form, not a clamp of x, nor loads through the table.)
+inline void truncation_lookup(const double* __restrict E_tab, const double* __restrict e_tab, double inv_dx,
+                              double x, double& Ev, double& ev) {
+  constexpr int kN = TruncationTable::kN;
+  const double t = x * inv_dx;
+  int k = static_cast<int>(t);
+  const bool in = k < kN;
+  k = in ? k : kN;
+  const double f = t - k;
+  const double Ei = E_tab[k] + f * (E_tab[k + 1] - E_tab[k]), ei = e_tab[k] + f * (e_tab[k + 1] - e_tab[k]);
+  Ev = in ? Ei : 0.0;
+  ev = in ? ei : 0.0;
+}
 
 // Short-range truncation factors for a particle pair: force and potential multipliers.
 inline void truncation_factors(double r, double rs, double& force, double& pot) {

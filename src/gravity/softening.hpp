@@ -19,21 +19,21 @@ struct SplineFactors {
   double phi;  // ~ -1 / r for r >= h
 };
 
+// Branch-free (both pieces are evaluated and one is selected), so that the tree's particle
+// loops vectorise; r = 0 gives the finite central values.
 inline SplineFactors spline_softened(double r, double h) {
-  if (r >= h) {
-    const double ir = 1.0 / r;
-    return {ir * ir * ir, -ir};
-  }
+  const double ir = 1.0 / r;
   const double ih = 1.0 / h, u = r * ih, u2 = u * u;
   const double ih3 = ih * ih * ih;
-  if (u < 0.5) {
-    return {ih3 * (10.666666666667 + u2 * (32.0 * u - 38.4)),
-            ih * (-2.8 + u2 * (5.333333333333 + u2 * (6.4 * u - 9.6)))};
-  }
   const double iu = 1.0 / u;
-  return {ih3 * (21.333333333333 - 48.0 * u + 38.4 * u2 - 10.666666666667 * u2 * u -
-                 0.066666666667 * iu * iu * iu),
-          ih * (-3.2 + 0.066666666667 * iu + u2 * (10.666666666667 + u * (-16.0 + u * (9.6 - 2.133333333333 * u))))};
+  const double f_in = ih3 * (10.666666666667 + u2 * (32.0 * u - 38.4));
+  const double p_in = ih * (-2.8 + u2 * (5.333333333333 + u2 * (6.4 * u - 9.6)));
+  const double f_mid = ih3 * (21.333333333333 - 48.0 * u + 38.4 * u2 - 10.666666666667 * u2 * u -
+                              0.066666666667 * iu * iu * iu);
+  const double p_mid =
+      ih * (-3.2 + 0.066666666667 * iu + u2 * (10.666666666667 + u * (-16.0 + u * (9.6 - 2.133333333333 * u))));
+  const bool newton = r >= h, inner = u < 0.5;
+  return {newton ? ir * ir * ir : (inner ? f_in : f_mid), newton ? -ir : (inner ? p_in : p_mid)};
 }
 
 // The softening rule of Sect. 3 of the paper: eps_i = 15 kpc (m_i / 6.2e8 Msun)^(1/3) (physical

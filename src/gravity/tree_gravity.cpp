@@ -75,11 +75,13 @@ void TreeGravity::set_sources(const tree::Octree& tree, const double* mass, cons
   const std::size_t n = tree.size();
   slot_mass_.resize(n);
   slot_eps_.resize(n);
+  slot_of_.resize(n);
 #pragma omp parallel for schedule(static) if (n > 16384)
   for (std::size_t s = 0; s < n; ++s) {
     const uint32_t i = tree.point_of(static_cast<uint32_t>(s));
     slot_mass_[s] = mass[i];
     slot_eps_[s] = softening[i];
+    slot_of_[i] = static_cast<uint32_t>(s);
   }
   mom_.assign(nodes.size(), NodeMoments{});
   const double *X = tree.slot_x(), *Y = tree.slot_y(), *Z = tree.slot_z();
@@ -147,6 +149,144 @@ void TreeGravity::set_sources(const tree::Octree& tree, const double* mass, cons
   }
 }
 
+namespace {
+
+// Minimum-image separation of the intervals [lo, hi] and [a, b] along dimension k (0 where
+// they overlap): the distance a point of one can be from the other at least.
+inline double interval_gap(double lo, double hi, double a, double b, const Wrap& w, int k) {
+  const double d1 = a - hi, d2 = lo - b;  // > 0 when [a, b] lies above / below [lo, hi]
+  double d = std::min(std::max(d1, d2), w.gl[k] + std::min(d1, d2));
+  return std::max(d, 0.0);
+}
+
+// A group of targets (consecutive in tree-slot order, below one node of at most kGroupMax
+// points): one walk with the opening criteria applied to the whole group, then the interaction
+// lists it produced evaluated for each target (vector loops over the lists).
+constexpr uint32_t kGroupMax = 32;  // 16-64 cost within 15% per force accuracy (docs/BENCHMARKS.md)
+
+struct Group {
+  uint32_t begin, end;  // range in the slot-sorted target order
+};
+
+// The per-thread interaction lists of one group: accepted nodes (monopole + second moments)
+// and the points of opened leaves.
+struct Lists {
+  std::vector<int32_t> acc_nodes, open_leaves;  // the walk's result
+  std::vector<double> nx, ny, nz, nm, s0, s1, s2, s3, s4, s5;
+  std::vector<double> px, py, pz, pm, pe;
+  std::vector<uint32_t> pid;
+  // Copies the accepted nodes' moments and the opened leaves' points into the SoA lists.
+  void pack(const std::vector<NodeMoments>& mom, const std::vector<tree::Node>& nodes, const double* X,
+            const double* Y, const double* Z, const double* mass, const double* eps) {
+    const std::size_t nn = acc_nodes.size();
+    for (auto* v : {&nx, &ny, &nz, &nm, &s0, &s1, &s2, &s3, &s4, &s5}) v->resize(nn);
+    for (std::size_t c = 0; c < nn; ++c) {
+      const NodeMoments& m = mom[static_cast<std::size_t>(acc_nodes[c])];
+      nx[c] = m.com.x;
+      ny[c] = m.com.y;
+      nz[c] = m.com.z;
+      nm[c] = m.mass;
+      s0[c] = m.s[0];
+      s1[c] = m.s[1];
+      s2[c] = m.s[2];
+      s3[c] = m.s[3];
+      s4[c] = m.s[4];
+      s5[c] = m.s[5];
+    }
+    std::size_t np = 0;
+    for (const int32_t l : open_leaves) np += nodes[static_cast<std::size_t>(l)].count;
+    for (auto* v : {&px, &py, &pz, &pm, &pe}) v->resize(np);
+    pid.resize(np);
+    std::size_t q = 0;
+    for (const int32_t l : open_leaves) {
+      const tree::Node& nd = nodes[static_cast<std::size_t>(l)];
+      for (uint32_t s = nd.first; s < nd.first + nd.count; ++s, ++q) {
+        px[q] = X[s];
+        py[q] = Y[s];
+        pz[q] = Z[s];
+        pm[q] = mass[s];
+        pe[q] = eps[s];
+        pid[q] = s;
+      }
+    }
+  }
+};
+
+// One target against a group's lists (G = 1): the accepted nodes' monopole + quadrupole terms
+// (d = x_target - com) and the spline-softened particle terms (pair softening max(eps_i,
+// eps_j); the target itself and, TreePM, pairs beyond r_cut masked). Branch-free vector loops;
+// SR (TreePM short range) multiplies every term by the erfc truncation.
+template <bool SR>
+void eval_target(const Lists& L, const Wrap& w, const detail::TruncationTable& tab, double rs, double rcut2,
+                 bool quad, double xi, double yi, double zi, double eps_i, uint32_t self, Vec3& acc,
+                 double& pot) {
+  const std::size_t nn = L.nm.size(), np = L.pm.size();
+  const double *NX = L.nx.data(), *NY = L.ny.data(), *NZ = L.nz.data(), *NM = L.nm.data();
+  const double *S0 = L.s0.data(), *S1 = L.s1.data(), *S2 = L.s2.data(), *S3 = L.s3.data(),
+               *S4 = L.s4.data(), *S5 = L.s5.data();
+  const double *PX = L.px.data(), *PY = L.py.data(), *PZ = L.pz.data(), *PM = L.pm.data(), *PE = L.pe.data();
+  const uint32_t* PID = L.pid.data();
+  const double wx = w.wl[0], wy = w.wl[1], wz = w.wl[2], hx = w.hl[0], hy = w.hl[1], hz = w.hl[2];
+  const double inv_rs = SR ? 1.0 / rs : 0.0, q2 = quad ? 1.0 : 0.0;
+  const double *Et = tab.E.data(), *et = tab.e.data(), idx = tab.inv_dx;
+  double ax = 0, ay = 0, az = 0, ph = 0;
+#pragma omp simd reduction(+ : ax, ay, az, ph)
+  for (std::size_t c = 0; c < nn; ++c) {
+    double dx = xi - NX[c], dy = yi - NY[c], dz = zi - NZ[c];
+    dx = dx > hx ? dx - wx : (dx < -hx ? dx + wx : dx);
+    dy = dy > hy ? dy - wy : (dy < -hy ? dy + wy : dy);
+    dz = dz > hz ? dz - wz : (dz < -hz ? dz + wz : dz);
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    detail::Radial g;
+    if constexpr (SR) {
+      double E, e;
+      detail::truncation_lookup(Et, et, idx, r * inv_rs, E, e);
+      g = detail::truncated_from(r, rs, E, e);
+    } else {
+      g = detail::newtonian(r);
+    }
+    const double M = NM[c];
+    const double sdx = S0[c] * dx + S1[c] * dy + S2[c] * dz;
+    const double sdy = S1[c] * dx + S3[c] * dy + S4[c] * dz;
+    const double sdz = S2[c] * dx + S4[c] * dy + S5[c] * dz;
+    const double dsd = dx * sdx + dy * sdy + dz * sdz;
+    const double tr = S0[c] + S3[c] + S5[c];
+    const double c1 = q2 * 0.5 * (tr * g.g2 + g.g3 * dsd), c2 = q2 * g.g2;
+    ax += M * g.g1 * dx + c1 * dx + c2 * sdx;
+    ay += M * g.g1 * dy + c1 * dy + c2 * sdy;
+    az += M * g.g1 * dz + c1 * dz + c2 * sdz;
+    ph -= M * g.g + q2 * 0.5 * (tr * g.g1 + dsd * g.g2);
+  }
+  double bx = 0, by = 0, bz = 0, bp = 0;
+#pragma omp simd reduction(+ : bx, by, bz, bp)
+  for (std::size_t c = 0; c < np; ++c) {
+    double dx = PX[c] - xi, dy = PY[c] - yi, dz = PZ[c] - zi;
+    dx = dx > hx ? dx - wx : (dx < -hx ? dx + wx : dx);
+    dy = dy > hy ? dy - wy : (dy < -hy ? dy + wy : dy);
+    dz = dz > hz ? dz - wz : (dz < -hz ? dz + wz : dz);
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double r = std::sqrt(r2);
+    const SplineFactors sf = spline_softened(r, kSplineSupport * std::max(eps_i, PE[c]));
+    double ff = 1, fp = 1;
+    if constexpr (SR) {
+      double E, e;
+      detail::truncation_lookup(Et, et, idx, r * inv_rs, E, e);
+      fp = E;
+      ff = E + r * inv_rs * (1.0 / std::sqrt(std::numbers::pi)) * e;
+    }
+    const double mm = (PID[c] != self && r2 <= rcut2) ? PM[c] : 0.0;
+    const double sc = mm * sf.f * ff;
+    bx += sc * dx;
+    by += sc * dy;
+    bz += sc * dz;
+    bp += mm * sf.phi * fp;
+  }
+  acc = {ax + bx, ay + by, az + bz};
+  pot = ph + bp;
+}
+
+}  // namespace
+
 uint64_t TreeGravity::evaluate(std::span<const uint32_t> targets, const double* a_old,
                                const TreeParams& par, Vec3* acc, double* pot) const {
   if (tree_ == nullptr) throw Error("TreeGravity::evaluate: set_sources() was not called");
@@ -165,101 +305,137 @@ uint64_t TreeGravity::evaluate(std::span<const uint32_t> targets, const double* 
   const double theta2 = par.theta * par.theta;
   if (short_range) table_.build(2.0 * par.r_cut / rs + 1.0);
   const detail::TruncationTable& tab = table_;
-  const double inv_rs = short_range ? 1.0 / rs : 0.0;
-  const int64_t nt = static_cast<int64_t>(targets.size());
-  uint64_t interactions = 0;
+  const bool quad = par.quadrupole;
+  const std::size_t nt = targets.size();
   if (nodes.empty()) {
-    for (int64_t k = 0; k < nt; ++k) {
+    for (std::size_t k = 0; k < nt; ++k) {
       acc[k] = {};
       pot[k] = 0;
     }
     return 0;
   }
-#pragma omp parallel for schedule(dynamic, 32) reduction(+ : interactions)
-  for (int64_t k = 0; k < nt; ++k) {
-    const uint32_t i = targets[k];
-    const Vec3 p{px[i], py[i], pz[i]};
-    const double eps_i = eps_[i];
-    const double aold = a_old ? a_old[i] : 0.0;
-    const bool relative = par.opening == Opening::Relative && aold > 0;
-    const double rel = relative ? par.alpha * aold / G : 0.0;  // accept if M l^2 <= rel r^4
-    Vec3 a{};
-    double ph = 0;
-    uint64_t inter = 0;
-    int32_t stack[512];
-    int sp = 0;
-    stack[sp++] = 0;
-    while (sp > 0) {
-      const int32_t n = stack[--sp];
-      const tree::Node& nd = nodes[n];
-      const NodeMoments& m = mom_[n];
-      if (!(m.mass != 0)) continue;
-      if (short_range && w.box_dist2(nd.lo, nd.hi, p) > rcut2) continue;
-      const Vec3 d{w.sep(p.x - m.com.x, 0), w.sep(p.y - m.com.y, 1), w.sep(p.z - m.com.z, 2)};
-      const double r2 = d.x * d.x + d.y * d.y + d.z * d.z;
-      const double hmax = kSplineSupport * std::max(eps_i, m.eps_max);
-      bool open = r2 <= hmax * hmax || m.len > len_open;
-      if (!open) {
-        const double l2 = m.len * m.len;
-        open = relative ? m.mass * l2 > rel * r2 * r2 : l2 > theta2 * r2;
-      }
-      if (!open) {
-        const double cx = w.sep(p.x - m.centre.x, 0), cy = w.sep(p.y - m.centre.y, 1),
-                     cz = w.sep(p.z - m.centre.z, 2);
-        const double lim = 0.6 * m.len;
-        open = std::abs(cx) < lim && std::abs(cy) < lim && std::abs(cz) < lim;
-      }
-      if (!open) {
-        // Multipole term, d = x_target - com.
-        const double r = std::sqrt(r2);
-        detail::Radial g;
-        if (short_range) {
-          double E, e;
-          tab.lookup(r * inv_rs, E, e);
-          g = detail::truncated_from(r, rs, E, e);
-        } else {
-          g = detail::newtonian(r);
-        }
-        double ax = m.mass * g.g1 * d.x, ay = m.mass * g.g1 * d.y, az = m.mass * g.g1 * d.z;
-        double phi = m.mass * g.g;
-        if (par.quadrupole) {
-          const double* s = m.s;
-          const double sdx = s[0] * d.x + s[1] * d.y + s[2] * d.z;
-          const double sdy = s[1] * d.x + s[3] * d.y + s[4] * d.z;
-          const double sdz = s[2] * d.x + s[4] * d.y + s[5] * d.z;
-          const double dsd = d.x * sdx + d.y * sdy + d.z * sdz;
-          const double tr = s[0] + s[3] + s[5];
-          const double c1 = 0.5 * (tr * g.g2 + g.g3 * dsd);
-          ax += c1 * d.x + g.g2 * sdx;
-          ay += c1 * d.y + g.g2 * sdy;
-          az += c1 * d.z + g.g2 * sdz;
-          phi += 0.5 * (tr * g.g1 + dsd * g.g2);
-        }
-        a.x += G * ax;
-        a.y += G * ay;
-        a.z += G * az;
-        ph -= G * phi;
-        ++inter;
+  // Targets in tree-slot order, cut into groups below nodes of at most kGroupMax points
+  // (spatially compact by construction).
+  std::vector<uint32_t> order(nt);
+  for (std::size_t k = 0; k < nt; ++k) order[k] = static_cast<uint32_t>(k);
+  std::vector<uint32_t> tslot(nt);
+  for (std::size_t k = 0; k < nt; ++k) tslot[k] = slot_of_[targets[k]];
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return tslot[a] < tslot[b]; });
+  std::vector<uint32_t> sorted_slot(nt);
+  for (std::size_t k = 0; k < nt; ++k) sorted_slot[k] = tslot[order[k]];
+  std::vector<Group> groups;
+  {
+    struct Item { int32_t node; uint32_t b, e; };
+    std::vector<Item> st{{0, 0, static_cast<uint32_t>(nt)}};
+    while (!st.empty()) {
+      const Item it = st.back();
+      st.pop_back();
+      if (it.b == it.e) continue;
+      const tree::Node& nd = nodes[it.node];
+      if (nd.child < 0 || nd.count <= kGroupMax) {
+        groups.push_back({it.b, it.e});
         continue;
       }
-      if (nd.child >= 0) {
-        for (int32_t c = nd.n_children - 1; c >= 0; --c) stack[sp++] = nd.child + c;
-        continue;
-      }
-      const uint32_t e = nd.first + nd.count;
-      for (uint32_t s = nd.first; s < e; ++s) {
-        if (tree_->point_of(s) == i) continue;
-        const Vec3 ds{w.sep(X[s] - p.x, 0), w.sep(Y[s] - p.y, 1), w.sep(Z[s] - p.z, 2)};
-        const double q2 = ds.x * ds.x + ds.y * ds.y + ds.z * ds.z;
-        if (q2 > rcut2) continue;
-        const double h = kSplineSupport * std::max(eps_i, slot_eps_[s]);
-        pair_term(ds, q2, slot_mass_[s], h, rs, G, a, ph, short_range ? &tab : nullptr);
-        ++inter;
+      uint32_t b = it.b;
+      for (int32_t c = nd.child; c < nd.child + nd.n_children; ++c) {
+        const uint32_t last = nodes[c].first + nodes[c].count;
+        const uint32_t e = static_cast<uint32_t>(
+            std::lower_bound(sorted_slot.begin() + b, sorted_slot.begin() + it.e, last) - sorted_slot.begin());
+        st.push_back({c, b, e});
+        b = e;
       }
     }
-    acc[k] = a;
-    pot[k] = ph;
-    interactions += inter;
+  }
+  const int64_t ngroups = static_cast<int64_t>(groups.size());
+  uint64_t interactions = 0;
+#pragma omp parallel reduction(+ : interactions)
+  {
+    Lists L;
+    std::vector<int32_t> stack;
+    stack.reserve(512);
+#pragma omp for schedule(dynamic, 4)
+    for (int64_t gi = 0; gi < ngroups; ++gi) {
+      const Group grp = groups[static_cast<std::size_t>(gi)];
+      // The group's box, largest softening and opening tolerances: a node accepted for the
+      // box is accepted for each of its targets by that target's own criterion (distances to
+      // the box are never larger than to the target; relative: the smallest |a_old|).
+      Vec3 glo{1e300, 1e300, 1e300}, ghi{-1e300, -1e300, -1e300};
+      double eps_g = 0, amin = std::numeric_limits<double>::infinity();
+      bool any_geo = false;
+      for (uint32_t q = grp.begin; q < grp.end; ++q) {
+        const uint32_t i = targets[order[q]];
+        const Vec3 p{px[i], py[i], pz[i]};
+        for (int k = 0; k < 3; ++k) {
+          glo[k] = std::min(glo[k], p[k]);
+          ghi[k] = std::max(ghi[k], p[k]);
+        }
+        eps_g = std::max(eps_g, eps_[i]);
+        const double ao = a_old ? a_old[i] : 0.0;
+        if (par.opening == Opening::Relative && ao > 0)
+          amin = std::min(amin, ao);
+        else
+          any_geo = true;
+      }
+      const bool any_rel = amin < std::numeric_limits<double>::infinity();
+      const double rel = any_rel ? par.alpha * amin / G : 0.0;  // accept if M l^2 <= rel r^4
+      L.acc_nodes.clear();
+      L.open_leaves.clear();
+      stack.clear();
+      stack.push_back(0);
+      while (!stack.empty()) {
+        const int32_t n = stack.back();
+        stack.pop_back();
+        const tree::Node& nd = nodes[n];
+        const NodeMoments& m = mom_[n];
+        if (!(m.mass != 0)) continue;
+        if (short_range) {
+          double g2 = 0;
+          for (int k = 0; k < 3; ++k) {
+            const double g = interval_gap(glo[k], ghi[k], nd.lo[k], nd.hi[k], w, k);
+            g2 += g * g;
+          }
+          if (g2 > rcut2) continue;
+        }
+        const double r2 = w.box_dist2(glo, ghi, m.com);  // com to the nearest point of the group box
+        const double hmax = kSplineSupport * std::max(eps_g, m.eps_max);
+        bool open = r2 <= hmax * hmax || m.len > len_open;
+        if (!open) {
+          const double l2 = m.len * m.len;
+          open = (any_rel && m.mass * l2 > rel * r2 * r2) || (any_geo && l2 > theta2 * r2);
+        }
+        if (!open) {
+          // GADGET-2's guard: open when a target can lie within 0.6 l of the node's centre.
+          const double lim = 0.6 * m.len;
+          bool inside = true;
+          for (int k = 0; k < 3 && inside; ++k)
+            inside = interval_gap(glo[k], ghi[k], m.centre[k], m.centre[k], w, k) < lim;
+          open = inside;
+        }
+        if (!open) {
+          L.acc_nodes.push_back(n);
+          continue;
+        }
+        if (nd.child >= 0) {
+          for (int32_t c = nd.n_children - 1; c >= 0; --c) stack.push_back(nd.child + c);
+          continue;
+        }
+        L.open_leaves.push_back(n);
+      }
+      L.pack(mom_, nodes, X, Y, Z, slot_mass_.data(), slot_eps_.data());
+      for (uint32_t q = grp.begin; q < grp.end; ++q) {
+        const uint32_t k = order[q];
+        const uint32_t i = targets[k];
+        Vec3 a;
+        double ph;
+        if (short_range)
+          eval_target<true>(L, w, tab, rs, rcut2, quad, px[i], py[i], pz[i], eps_[i], tslot[k], a, ph);
+        else
+          eval_target<false>(L, w, tab, rs, rcut2, quad, px[i], py[i], pz[i], eps_[i], tslot[k], a, ph);
+        acc[k] = G * a;
+        pot[k] = G * ph;
+        interactions += L.nm.size() + L.pm.size();
+      }
+    }
   }
   return interactions;
 }

@@ -18,9 +18,15 @@
 // S = sum m s s^T (the traceless quadrupole is Q = 3 S - tr(S) I; for the Newtonian kernel only
 // Q enters).
 //
-// Results are per target (one OpenMP thread walks the whole tree for one target, in a fixed
-// order): the same numbers whatever the thread count. Accelerations are -grad Phi with the G
-// given in TreeParams (comoving runs pass G and scale the result themselves).
+// The walk is per group of targets (Barnes 1990's grouping, as in Bonsai and PKDGRAV): targets
+// are sorted into tree-slot order and cut into groups below nodes of at most 32 points; one walk
+// per group applies the criteria above to the group's bounding box (the distance from a node to
+// the box, never larger than to any of its targets; the relative criterion with the group's
+// smallest |a_old|), so every node a group accepts is one each of its targets would accept on
+// its own, and the resulting lists of nodes and particles are evaluated for each target in
+// vectorised loops. Groups depend only on the tree and the target set, and each group's result
+// on nothing else: the same numbers whatever the thread count. Accelerations are -grad Phi with
+// the G given in TreeParams (comoving runs pass G and scale the result themselves).
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -75,6 +81,7 @@ class TreeGravity {
   const double* eps_ = nullptr;
   std::vector<NodeMoments> mom_;
   std::vector<double> slot_mass_, slot_eps_;  // masses and softenings in tree-slot order
+  std::vector<uint32_t> slot_of_;             // point -> tree slot
   mutable detail::TruncationTable table_;      // TreePM truncation (built before the parallel walk)
 };
 

@@ -54,12 +54,17 @@ inline void load_candidates(std::size_t i, std::span<const uint32_t> cand, const
   const std::size_t n = cand.size();
   s.r.resize(n);
   s.m.resize(n);
+  double* __restrict r = s.r.data();
+  double* __restrict m = s.m.data();
+  const uint32_t* c = cand.data();
+  const double *X = v.x, *Y = v.y, *Z = v.z, *M = v.m;
+#pragma omp simd
   for (std::size_t k = 0; k < n; ++k) {
-    const uint32_t j = cand[k];
-    double dx = v.x[j] - xi, dy = v.y[j] - yi, dz = v.z[j] - zi;
+    const uint32_t j = c[k];
+    double dx = X[j] - xi, dy = Y[j] - yi, dz = Z[j] - zi;
     wrap.apply(dx, dy, dz);
-    s.r[k] = std::sqrt(dx * dx + dy * dy + dz * dz);
-    s.m[k] = v.m[j];
+    r[k] = std::sqrt(dx * dx + dy * dy + dz * dz);
+    m[k] = M[j];
   }
 }
 

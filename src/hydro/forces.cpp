@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include "hydro/gradients/integral.hpp"
 #include "hydro/gradients/standard.hpp"
@@ -29,8 +30,8 @@ struct ForceConsts {
   double visc_limit; // 1 / alpha_max with hydro.conduction_limiter = "viscosity", else 0
   double gm1_inv;    // 1 / (gamma - 1)
   bool energy_corr;  // hydro.isph_momentum = *_entropy_corrected
-  bool use_omega;    // the grad-h factor 1/Omega_i in the pressure term (standard SPH, ISPH eq13*)
-  bool volume_form;  // ISPH volume*: P_i/(rho_i rho_j) instead of P_i/(Omega_i rho_i^2) (force_loop)
+  bool volume_form;  // ISPH volume*: P_i/(rho_i rho_j); else P_i/(Omega_i rho_i^2) with the grad-h
+                     // factor 1/Omega_i (standard SPH, ISPH eq13*) (force_loop)
   // Comoving runs (Expansion; all 1 or 0 in static coordinates): 1/a, H a^2 (Hubble part of
   // v_ij . r_ij in comoving units), H a, and a^(3 - 3 gamma) for the pressure term of dw/dt.
   double ainv, hub_a2, hub_a, pfac;
@@ -39,16 +40,21 @@ struct ForceConsts {
 // All pair terms use Delta = r_j - r_i, A_i = A_ij(h_i), A_j = A~_ij(h_j) and
 // A-bar = (A_i + A_j)/2 (eq. 17); exchanging i and j flips the sign of A_i, A_j, A-bar and of
 // every pair force below, so sum_i m_i a_i = 0 to rounding over symmetric lists.
-template <class K, class S>
-inline void force_kernel(std::size_t i, std::span<const uint32_t> nbrs, const detail::GasView& v,
-                         const detail::Wrap& wrap, const ForceConsts& fc, ForceOut& out) {
+// Corr: accumulate w_corr (hydro.isph_momentum = *_entropy_corrected only; a template flag so
+// the other forms do not pay for its kernel derivative in the vector loop).
+// Vf: the volume forms' P_i/(rho_i rho_j) (else P_i/(Omega_i rho_i^2)); a template flag because
+// GCC 12 does not vectorise a select on a loop-invariant bool.
+template <class K, class S, bool Corr, bool Vf>
+inline void force_kernel(std::size_t i, std::span<const uint32_t> nbrs, const detail::GasView v,
+                         const double* __restrict fbd, const detail::Wrap& wrap, const ForceConsts& fc,
+                         ForceOut& out) {
   const double xi = v.x[i], yi = v.y[i], zi = v.z[i];
   const double vxi = v.vx[i], vyi = v.vy[i], vzi = v.vz[i];
   const double hinv_i = 1.0 / v.h[i], rhoi = v.rho[i];
   const double pfac = fc.pfac, ainv = fc.ainv, hub_a2 = fc.hub_a2, hub_a = fc.hub_a;
   // Pressure term P_i/(Omega_i rho_i^2) of eq. (13); the volume forms drop 1/Omega (see
   // force_loop and docs/DESIGN.md): A_ij is already exact for linear fields.
-  const bool om = fc.use_omega, vf = fc.volume_form;
+  constexpr bool om = !Vf, vf = Vf;
   const double qi = pfac * v.P[i] / ((om ? v.omega[i] : 1.0) * rhoi);  // times 1/rho_i or 1/rho_j
   const double oi_rhoi = v.omega[i] * rhoi;  // volume form: its work over the adiabatic factor, times rho_j
   const double ci = v.cs[i], alphai = v.alpha[i], fi = v.balsara[i];
@@ -59,8 +65,7 @@ inline void force_kernel(std::size_t i, std::span<const uint32_t> nbrs, const de
   const uint32_t* nb = nbrs.data();
   const std::size_t n = nbrs.size();
   double ax = 0, ay = 0, az = 0, qav = 0, duac = 0, vsig = 0, R = 0, wc = 0;
-  constexpr bool kCorr = S::needs_matrix;
-  const bool corr = kCorr && fc.energy_corr;
+  constexpr bool kCorr = S::needs_matrix && Corr;
 #pragma omp simd reduction(+ : ax, ay, az, qav, duac, R, wc) reduction(max : vsig)
   for (std::size_t k = 0; k < n; ++k) {
     const uint32_t j = nb[k];
@@ -72,8 +77,9 @@ inline void force_kernel(std::size_t i, std::span<const uint32_t> nbrs, const de
     // eqs. (11)-(12)
     const gradients::G3 Ai = S::template A<K>(c0, c1, c2, c3, c4, c5, fbi, dx, dy, dz, r, rinv, hinv_i);
     const gradients::G3 Aj = S::template A<K>(v.c0[j], v.c1[j], v.c2[j], v.c3[j], v.c4[j], v.c5[j],
-                                              double(v.fb[j]), dx, dy, dz, r, rinv, hinv_j);
-    const double qj = pfac * v.P[j] / ((om ? v.omega[j] : 1.0) * rhoj);
+                                              fbd[j], dx, dy, dz, r, rinv, hinv_j);
+    const double omj = v.omega[j];  // loaded unconditionally: a conditional load stops vectorisation
+    const double qj = pfac * v.P[j] / ((om ? omj : 1.0) * rhoj);
     const double pi_i = qi / (vf ? rhoj : rhoi), pi_j = qj / (vf ? rhoi : rhoj);
     // AV, eqs. (17)-(19): v_ij = v_i - v_j, r_ij = r_i - r_j = -Delta. Comoving: with the
     // physical v_ij = w_ij / a - H a Delta and r_ij = -a Delta, v_ij . r_ij = vr + H a^2 r^2 and
@@ -102,10 +108,11 @@ inline void force_kernel(std::size_t i, std::span<const uint32_t> nbrs, const de
     // hydro.conduction_limiter = "viscosity" (SPHENIX, Borrow et al. 2022, as in SWIFT):
     // alpha^C_ij = alpha^C max(0, 1 - max(alpha_i, alpha_j) / alpha_max), conduction off where the
     // AV is fully on (shocks); the pair max keeps the exchange symmetric (energy conserved).
-    const double lim = std::max(0.0, 1.0 - std::max(alphai, double(v.alpha[j])) * fc.visc_limit);
+    const double lim = std::max(0.0, 1.0 - std::max(alphai, v.alpha[j]) * fc.visc_limit);
     duac -= mj * vac / rho_ij * ac * lim * (ui - uj) * dab * rinv;
     vsig = std::max(vsig, vs);
-    const double sgn = double(v.div_v[j] > 0) - double(v.div_v[j] < 0);
+    const double dvj = v.div_v[j];
+    const double sgn = dvj > 0 ? 1.0 : (dvj < 0 ? -1.0 : 0.0);
     R += sgn * mj * gradients::w_of<K>(r, hinv_i);
     if constexpr (kCorr) {
       // v_ij . grad_i W_ij(h_i) = W'(r) (v_ij . r_ij) / r: the rate the summation density (1)
@@ -116,7 +123,7 @@ inline void force_kernel(std::size_t i, std::span<const uint32_t> nbrs, const de
       // Work of i's pressure term per P_i/(Omega_i rho_i^2): 1 (eq13), Omega_i rho_i / rho_j (volume).
       const double s_w = vf ? oi_rhoi / rhoj : 1.0;
       const double d = ainv * s_w * (vijx * Ai.x + vijy * Ai.y + vijz * Ai.z) - sw;
-      wc += corr ? mj * d : 0.0;
+      wc += mj * d;
     }
   }
   out = {ax, ay, az, qav, duac, vsig, R, wc};
@@ -128,6 +135,9 @@ void force_loop(Particles& p, const tree::NeighbourList& nl, std::span<const uin
   const detail::GasView v(p);
   const detail::Wrap wrap(p.box);
   const double a = ex.a, gamma = hp.gamma;
+  // isph_fallback as doubles: the vector loop cannot gather bytes (GCC 12, AVX2).
+  std::vector<double> fbd(p.n_gas());
+  for (std::size_t j = 0; j < fbd.size(); ++j) fbd[j] = v.fb[j];
   const bool comoving = a != 1.0 || ex.hubble != 0.0;
   // Energy budget of one evaluation (static coordinates, symmetric lists, pair antisymmetry
   // A~_ji(h_i) = -A_ij(h_i)), with p_i the pressure factor of eq. (13) and eq. (21) adiabatic:
@@ -152,7 +162,6 @@ void force_loop(Particles& p, const tree::NeighbourList& nl, std::span<const uin
                        1.0 / (gamma - 1.0),
                        isph && (hp.isph_momentum == IsphMomentum::Eq13EntropyCorrected ||
                                 hp.isph_momentum == IsphMomentum::VolumeEntropyCorrected),
-                       !isph || !volume,
                        isph && volume,
                        1.0 / a, ex.hubble * a * a, ex.hubble * a,
                        comoving ? std::pow(a, 3.0 - 3.0 * gamma) : 1.0};
@@ -168,7 +177,20 @@ void force_loop(Particles& p, const tree::NeighbourList& nl, std::span<const uin
     const uint32_t i = active[k];
     const auto nbrs = nl.of(static_cast<std::size_t>(k));
     ForceOut o;
-    force_kernel<K, S>(i, nbrs, v, wrap, fc, o);
+    if constexpr (S::needs_matrix) {
+      if (fc.volume_form) {
+        if (fc.energy_corr)
+          force_kernel<K, S, true, true>(i, nbrs, v, fbd.data(), wrap, fc, o);
+        else
+          force_kernel<K, S, false, true>(i, nbrs, v, fbd.data(), wrap, fc, o);
+      } else if (fc.energy_corr) {
+        force_kernel<K, S, true, false>(i, nbrs, v, fbd.data(), wrap, fc, o);
+      } else {
+        force_kernel<K, S, false, false>(i, nbrs, v, fbd.data(), wrap, fc, o);
+      }
+    } else {
+      force_kernel<K, S, false, false>(i, nbrs, v, fbd.data(), wrap, fc, o);
+    }
     pairs += nbrs.size();
     p.ax[i] = o.ax;
     p.ay[i] = o.ay;
