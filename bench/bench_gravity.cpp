@@ -7,7 +7,7 @@
 //  - TreePM on uniform random points in a periodic unit cube (pm_grid = N^(1/3) rounded down to
 //    a power of two, and twice that; asmth = 1.25 and 2, rcut = 4.5); error against Ewald
 //    summation on 100 targets.
-// Usage: bench_gravity [N = 100000] [threads = 2] [cost]
+// Usage: bench_gravity [N = 100000] [threads = 2] [cost|all] [leaf size = gravity's default]
 //   "cost": only alpha = 0.005, theta = 0.7 and TreePM (pm_grid as above, asmth 1.25), no error
 //   references (for N = 10^6, where Ewald on 100 targets would take minutes).
 #include <omp.h>
@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
   const std::size_t n = argc > 1 ? std::strtoul(argv[1], nullptr, 10) : 100000;
   const int threads = argc > 2 ? std::atoi(argv[2]) : 2;
   const bool cost_only = argc > 3 && std::string(argv[3]) == "cost";
+  const int leaf = argc > 4 ? std::atoi(argv[4]) : GravityParams{}.leaf_size;  // tree leaf size
   omp_set_num_threads(threads);
   std::printf("# bench_gravity N = %zu, threads = %d\n", n, threads);
 
@@ -69,7 +70,7 @@ int main(int argc, char** argv) {
                    ref.data(), pref.data());
   tree::Octree t;
   auto t0 = Clock::now();
-  t.build(P.x.data(), P.y.data(), P.z.data(), n, P.box, 8);
+  t.build(P.x.data(), P.y.data(), P.z.data(), n, P.box, leaf);
   TreeGravity tg;
   tg.set_sources(t, P.mass.data(), eps.data());
   const double t_build = seconds(t0);
@@ -126,6 +127,7 @@ int main(int argc, char** argv) {
   for (int grid : {pm, 2 * pm})
     for (double asmth : {1.25, 2.0}) {
     GravityParams gp;
+    gp.leaf_size = leaf;
     gp.pm_grid = grid;
     gp.asmth = asmth;
     if (gp.rcut * asmth / grid >= 0.5) continue;

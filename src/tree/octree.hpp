@@ -39,9 +39,12 @@ struct Node {
 class Octree {
  public:
   // Builds over n points. For best locality the points should already be in morton_order.
-  // Points in periodic dimensions must lie in [0, L).
+  // Points in periodic dimensions must lie in [0, L). Default leaf size 32 (was 12): on a lattice
+  // whose spacing is not a power-of-two fraction of the box (48^3, 96^3) the octant cells hold 27
+  // points, which 12 split into leaves of 1-8; the SPH searches then cost 1.5x more per particle
+  // than at 64^3 (docs/BENCHMARKS.md, session 7). Neighbour sets do not depend on it.
   void build(const double* x, const double* y, const double* z, std::size_t n, const Box& box,
-             int leaf_size = 12);
+             int leaf_size = 32);
   // Recomputes bounding boxes (and r_max) bottom-up for moved points, keeping the topology.
   void refit();
   // Per-point search radii (e.g. zeta*h_j), stored as pointer, for symmetric queries; refits r_max.
