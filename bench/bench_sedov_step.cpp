@@ -53,7 +53,11 @@ std::pair<double, double> sedov_run(int res, int threads, bool global, const std
   n_gas = sim.particles().n_gas();
   std::printf("  %s steps: %lld steps, phases (CPU s):", global ? "global" : "individual", (long long)steps);
   for (const auto& [k, v] : sim.phase_cpu_seconds()) std::printf(" %s %.2f;", k.c_str(), v);
-  std::printf("\n");
+  std::printf("\n  particle steps set by:");
+  for (int c = 0; c < integrate::Simulation::kNumStepCriteria; ++c)
+    if (sim.step_criteria()[c] > 0)
+      std::printf(" %s %llu;", integrate::Simulation::step_criterion_name(c), (unsigned long long)sim.step_criteria()[c]);
+  std::printf(" (woken %llu)\n", (unsigned long long)sim.woken_steps());
   return {cpu, double(sim.hydro_stats().density_particles - u0)};
 }
 

@@ -250,6 +250,38 @@ global_steps = true
   EXPECT_NEAR(r1.total() / r0.total(), 1.0, 1e-3);
 }
 
+// Simulation::step_criteria(): which criterion set each particle step. Sod with a dt_max far
+// below the Courant step: every step is dt_max's; with a large dt_max the Courant criterion sets
+// most; with global steps the particles whose own step is longer count as "global step".
+TEST(EngineTimeSteps, CriterionThatSetsEachStepIsCounted) {
+  using S = integrate::Simulation;
+  auto counts = [](const char* extra) {
+    auto cfg = testsupport::run_config(std::string("[run]\nt_end = 0.02\n[ics]\nproblem = \"sod\"\nresolution = 16\n"
+                                                   "[output]\ndir = \"x\"\n[integrator]\n") + extra,
+                                       "step_criteria");
+    S sim(std::move(cfg), quiet());
+    sim.run();
+    uint64_t total = 0;
+    for (uint64_t c : sim.step_criteria()) total += c;
+    return std::make_pair(sim.step_criteria(), total);
+  };
+  {
+    const auto [c, total] = counts("dt_max = 1e-3\n");
+    EXPECT_GT(total, 0u);
+    EXPECT_EQ(c[S::kDtMax], total);
+  }
+  {
+    const auto [c, total] = counts("dt_max = 0.01\n");
+    EXPECT_GT(c[S::kCourant], total / 2);
+    EXPECT_EQ(c[S::kGlobal], 0u);
+  }
+  {
+    const auto [c, total] = counts("dt_max = 0.01\nglobal_steps = true\n");
+    EXPECT_GT(c[S::kGlobal], total / 10);
+    EXPECT_EQ(c[S::kGlobal] + c[S::kCourant] + c[S::kLimiter], total);
+  }
+}
+
 class EngineRestart : public ::testing::TestWithParam<const char*> {};
 
 // Both the default ISPH form and hydro.isph_momentum = "continuity" (whose density is a state

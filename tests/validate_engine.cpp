@@ -92,7 +92,9 @@ TEST(ValidateSedov, ShockRadiusAndEnergyWithResolution) {
              fmt(",R=%.4f,R_exact=%.4f,R_err_pct=%.2f,energy_err=%.2e", R, R_exact, 100 * (R / R_exact - 1),
                  sim.energy().total() / e0 - 1) +
              fmt(",wall_s=%.1f", wall));
-      if (std::string(g) == "integral" && res >= 32) EXPECT_NEAR(R / R_exact, 1.0, 0.03);
+      if (std::string(g) == "integral" && res >= 32) {
+        EXPECT_NEAR(R / R_exact, 1.0, 0.03);
+      }
     }
   }
 }

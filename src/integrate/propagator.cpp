@@ -58,6 +58,15 @@ int64_t Simulation::run() {
   for (const auto& [k, v] : phases_.wall())
     log_->info("  {:<16} {:9.3f} s  ({:5.1f}%)  cpu {:9.3f} s", k, v, 100 * v / std::max(total, 1e-300),
                phases_.cpu().count(k) ? phases_.cpu().at(k) : 0.0);
+  uint64_t nsteps = 0;
+  for (uint64_t c : step_criteria_) nsteps += c;
+  std::string why;
+  for (int c = 0; c < kNumStepCriteria; ++c)
+    if (step_criteria_[c] > 0)
+      why += fmt::format("{}{} {:.1f}%", why.empty() ? "" : ", ", step_criterion_name(c),
+                         100.0 * double(step_criteria_[c]) / double(std::max<uint64_t>(nsteps, 1)));
+  log_->info("particle steps: {} assigned, set by {}; {} shortened by the limiter's wake-up", nsteps,
+             why.empty() ? "-" : why, woken_steps_);
   return steps_here;
 }
 

@@ -5,6 +5,7 @@
 // owns the particles and the timeline; physics lives in the modules it calls. The methods are
 // spread over one file per stage (propagator.cpp lists them); static and comoving runs take the
 // same code path, parameterised by the expansion (a = 1, H = 0 when static; expansion.cpp).
+#include <array>
 #include <chrono>
 #include <map>
 #include <memory>
@@ -78,6 +79,16 @@ class Simulation {
   const std::map<std::string, double>& phase_cpu_seconds() const { return phases_.cpu(); }
   std::string snapshot_path(int index) const;
 
+  // What set the time bin of each particle step assigned so far (issue 9: which criterion sets
+  // the step): the physical criterion that gave the smallest dt, dt_max (no criterion below it),
+  // the limiter (a neighbour's bin), the global step, or the timeline's alignment (a particle
+  // moves to a coarser bin only where that bin's steps start). Wake-ups count separately.
+  enum StepCriterion { kCourant, kAcceleration, kPotential, kSoftening, kDtMax, kLimiter, kGlobal,
+                       kAlignment, kNumStepCriteria };
+  static const char* step_criterion_name(int c);
+  const std::array<uint64_t, kNumStepCriteria>& step_criteria() const { return step_criteria_; }
+  uint64_t woken_steps() const { return woken_steps_; }
+
  private:
   void setup_params();
   void setup_outputs();
@@ -106,7 +117,7 @@ class Simulation {
   void close_kick(std::span<const uint32_t> active_all);
   void assign_time_steps(std::span<const uint32_t> active_all, bool initial);
   void shorten_step(uint32_t j, int bin);  // an inactive gas particle's step ends at the next boundary of bin
-  double particle_timestep(std::size_t i) const;
+  double particle_timestep(std::size_t i, int* criterion = nullptr) const;
   void write_snapshot(int index);
   void maybe_outputs(bool force_final);
   void log_progress(std::size_t n_active, double dt);
@@ -183,6 +194,8 @@ class Simulation {
   std::chrono::steady_clock::time_point wall_start_;
   double t_wall_start_sim_ = 0;
   std::size_t isph_fallbacks_logged_ = 0;
+  std::array<uint64_t, kNumStepCriteria> step_criteria_{};  // step_criteria()
+  uint64_t woken_steps_ = 0;
   std::size_t z_clamped_logged_ = 0;
   std::size_t h_limited_logged_ = 0;
 };

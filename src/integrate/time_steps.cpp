@@ -13,7 +13,14 @@
 
 namespace isph::integrate {
 
-double Simulation::particle_timestep(std::size_t i) const {
+const char* Simulation::step_criterion_name(int c) {
+  static const char* const names[kNumStepCriteria] = {"Courant",  "acceleration", "external potential",
+                                                      "softening", "dt_max",      "limiter",
+                                                      "global step", "alignment"};
+  return c >= 0 && c < kNumStepCriteria ? names[c] : "?";
+}
+
+double Simulation::particle_timestep(std::size_t i, int* criterion) const {
   // The physical criteria, converted to the timeline variable (d ln a = H dt when comoving, as
   // in GADGET-2): the peculiar acceleration is |a| / a^2 for the kick dw = a int dt / a (gravity
   // g / a^2, hydro dw/dt / a), lengths are physical (a eps, a h), the Courant step physical
@@ -23,10 +30,18 @@ double Simulation::particle_timestep(std::size_t i) const {
   const bool gas = i < p_.n_gas();
   const double len = a * (gas ? p_.gas.h[i] : p_.softening[i]);
   double dt = std::numeric_limits<double>::infinity();
-  if (gas) dt = std::min(dt, hydro::hydro_timestep(p_, i, hp_, ex));
-  if (acc > 0 && len > 0) dt = std::min(dt, ip_.acceleration_eta * std::sqrt(len / acc));
-  if (pot_.active()) dt = std::min(dt, pot_.timestep(p_.pos(i)));  // (never in comoving runs)
-  if (grav_) dt = std::min(dt, grav_->timestep(a * p_.softening[i], acc));
+  int c = kDtMax;
+  const auto take = [&](double d, int which) {
+    if (d < dt) {
+      dt = d;
+      c = which;
+    }
+  };
+  if (gas) take(hydro::hydro_timestep(p_, i, hp_, ex), kCourant);
+  if (acc > 0 && len > 0) take(ip_.acceleration_eta * std::sqrt(len / acc), kAcceleration);
+  if (pot_.active()) take(pot_.timestep(p_.pos(i)), kPotential);  // (never in comoving runs)
+  if (grav_) take(grav_->timestep(a * p_.softening[i], acc), kSoftening);
+  if (criterion) *criterion = c;
   return cosmo_ ? dt * ex.hubble : dt;
 }
 
@@ -34,6 +49,7 @@ void Simulation::assign_time_steps(std::span<const uint32_t> active_all, bool in
   const auto timer = phases_.scope("time steps");
   const std::size_t n = active_all.size(), ng = p_.n_gas();
   std::vector<int> new_bin(n);
+  std::vector<int8_t> why(n);  // StepCriterion of each new bin
   std::atomic<bool> too_small{false};
   std::atomic<std::size_t> bad{0};
   // Criteria: Courant (hydro), acceleration, external potential; then the limiter against the
@@ -41,8 +57,10 @@ void Simulation::assign_time_steps(std::span<const uint32_t> active_all, bool in
 #pragma omp parallel for schedule(static)
   for (std::size_t k = 0; k < n; ++k) {
     const uint32_t i = active_all[k];
-    const double dt = particle_timestep(i);
+    int crit = kDtMax;
+    const double dt = particle_timestep(i, &crit);
     int b = timeline_.bin_for(dt);
+    why[k] = static_cast<int8_t>(b == 0 ? kDtMax : crit);
     if (b > timeline_.max_bins) {
       too_small = true;
       bad = i;
@@ -71,13 +89,21 @@ void Simulation::assign_time_steps(std::span<const uint32_t> active_all, bool in
       if (i >= ng || pos_in_list[i] < 0) continue;
       int bmax = 0;
       for (uint32_t j : nl_.of(pos_in_list[i])) bmax = std::max<int>(bmax, p_.time_bin[j]);
-      new_bin[k] = std::max(new_bin[k], bmax - ip_.limiter_bins);
+      if (bmax - ip_.limiter_bins > new_bin[k]) {
+        new_bin[k] = bmax - ip_.limiter_bins;
+        why[k] = kLimiter;
+      }
     }
   }
   if (ip_.global_steps || initial) {
     int bmax = 0;
     for (int b : new_bin) bmax = std::max(bmax, b);
-    if (ip_.global_steps) std::fill(new_bin.begin(), new_bin.end(), bmax);
+    if (ip_.global_steps)
+      for (std::size_t k = 0; k < n; ++k)
+        if (new_bin[k] < bmax) {
+          new_bin[k] = bmax;
+          why[k] = kGlobal;
+        }
   }
   if (initial && ip_.limiter && ng > 0) {
     // At the start every particle is active: relax the bins over neighbours until consistent.
@@ -90,6 +116,7 @@ void Simulation::assign_time_steps(std::span<const uint32_t> active_all, bool in
         for (uint32_t j : nl_.of(k)) bmax = std::max<int>(bmax, p_.time_bin[j]);
         if (new_bin[i] < bmax - ip_.limiter_bins) {
           new_bin[i] = bmax - ip_.limiter_bins;
+          why[i] = kLimiter;
           changed = true;
         }
       }
@@ -99,6 +126,7 @@ void Simulation::assign_time_steps(std::span<const uint32_t> active_all, bool in
   for (std::size_t k = 0; k < n; ++k) {
     const uint32_t i = active_all[k];
     const int b = timeline_.aligned_bin(new_bin[k], ti_current_);
+    ++step_criteria_[b != new_bin[k] ? int(kAlignment) : int(why[k])];
     p_.time_bin[i] = static_cast<int8_t>(b);
     p_.ti_begin[i] = ti_current_;
     p_.ti_end[i] = ti_current_ + timeline_.step_ticks(b);
@@ -122,6 +150,7 @@ void Simulation::assign_time_steps(std::span<const uint32_t> active_all, bool in
         }
     }
     for (uint32_t j : woken_) shorten_step(j, need[j]);
+    woken_steps_ += woken_.size();
     for (uint32_t j : woken_) need[j] = -1;
   }
   for (uint32_t i : nl_owner_) pos_in_list[i] = -1;
