@@ -41,7 +41,7 @@ std::pair<double, double> sedov_run(int res, int threads, bool global, const std
       std::to_string(res) + "\ngamma = 1.6666666666666667\nsedov.p0 = 1e-6\n"
       "[output]\ndir = \"out/bench_sedov\"\nsnapshot_interval = 0\nenergy_interval = 0.0005\n"
       "[hydro]\ngamma = 1.6666666666666667\nneighbours = 32\nviscosity = \"cd10\"\nconduction = true\n"
-      "[integrator]\ndt_max = 0.001\nlimiter = true\nglobal_steps = " + std::string(global ? "true" : "false") + "\n";
+      "[integrator]\ndt_max = 0.01\nlimiter = true\nglobal_steps = " + std::string(global ? "true" : "false") + "\n";
   auto cfg = Config::load_string(toml, "bench_sedov_indiv.toml", run_schema());
   integrate::RunOptions opt;
   opt.quiet = true;

@@ -78,10 +78,26 @@ Solver::~Solver() = default;
 
 void Solver::compute(const double* x, const double* y, const double* z, const double* mass,
                      const double* softening, std::size_t n, std::span<const uint32_t> targets,
-                     const double* a_old, Vec3* acc, double* pot) {
-  tree_.build(x, y, z, n, box_, par_.leaf_size);
-  walk_.set_sources(tree_, mass, softening);
-  stats_.interactions = walk_.evaluate(targets, a_old, par_.tree, acc, pot);
+                     const double* a_old, Vec3* acc, double* pot, bool reuse_tree) {
+  if (reuse_tree) {
+    const bool same = kept_ && tree_.size() == n && tree_.x() == x && tree_.y() == y && tree_.z() == z;
+    if (same && targets_since_build_ < n / 10) {
+      tree_.refit();
+    } else {
+      tree_.build(x, y, z, n, box_, par_.leaf_size);
+      kept_ = true;
+      targets_since_build_ = 0;
+    }
+    targets_since_build_ += targets.size();
+    walk_.set_sources(tree_, mass, softening);
+    stats_.interactions = walk_.evaluate(targets, a_old, par_.tree, acc, pot);
+  } else {
+    tree::Octree t;
+    TreeGravity w;
+    t.build(x, y, z, n, box_, par_.leaf_size);
+    w.set_sources(t, mass, softening);
+    stats_.interactions = w.evaluate(targets, a_old, par_.tree, acc, pot);
+  }
   stats_.targets = targets.size();
   if (pm_) {
     pm_->solve(x, y, z, mass, n);

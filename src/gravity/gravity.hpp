@@ -56,9 +56,14 @@ class Solver {
   // (overwritten). a_old (per point, may be null): previous |a| for the relative criterion.
   // Periodic potentials follow the Ewald convention (zero-mean Green's function, own images
   // included; see ewald.hpp).
+  // reuse_tree: keep the topology of the last build and refit its boxes and moments to the new
+  // positions (no key sort), until a tenth of the points have been targets since that build
+  // or n or the arrays changed; the caller passes false whenever the points were permuted, and
+  // at points a restart must reproduce (the forces depend on the topology). false: a fresh
+  // tree for this call alone, which leaves the kept one untouched (energy diagnostics).
   void compute(const double* x, const double* y, const double* z, const double* mass,
                const double* softening, std::size_t n, std::span<const uint32_t> targets,
-               const double* a_old, Vec3* acc, double* pot);
+               const double* a_old, Vec3* acc, double* pot, bool reuse_tree = false);
 
   // Time-step criterion dt <= sqrt(2 eta eps / |a|) (Springel 2005, eq. 34).
   double timestep(double eps, double acc_mag) const;
@@ -75,6 +80,8 @@ class Solver {
   double rs_ = 0;
   tree::Octree tree_;
   TreeGravity walk_;
+  bool kept_ = false;                    // tree_ holds a build for reuse_tree
+  std::size_t targets_since_build_ = 0;  // targets evaluated on tree_ since its build
   std::unique_ptr<ParticleMesh> pm_;
   GravityStats stats_;
 };

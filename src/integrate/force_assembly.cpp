@@ -80,8 +80,12 @@ void Simulation::compute_forces(std::span<const uint32_t> active_gas,
     const auto t = phases_.scope("gravity");
     grav_acc_.resize(active_all.size());
     grav_pot_.resize(active_all.size());
+    // The gravity tree is refitted between builds (gravity::Solver::compute); grav_rebuild_ forces
+    // a build where the particles were permuted and after each snapshot, so that a restart from
+    // it (which starts with a build) sees the same trees as the continuous run.
     grav_->compute(p_.x.data(), p_.y.data(), p_.z.data(), p_.mass.data(), p_.softening.data(),
-                   p_.size(), active_all, a_old_.data(), grav_acc_.data(), grav_pot_.data());
+                   p_.size(), active_all, a_old_.data(), grav_acc_.data(), grav_pot_.data(), !grav_rebuild_);
+    grav_rebuild_ = false;
   }
   const auto t = phases_.scope("external");
   const double vacuum_term = cosmo_ && grav_ && !p_.box.any_periodic()

@@ -76,6 +76,7 @@ EnergyRow Simulation::energy() const {
 
 void Simulation::write_snapshot(int index) {
   predict_all_gas();  // every field at the snapshot time (restarts read them as they are)
+  grav_rebuild_ = true;  // a restart from this snapshot starts with a fresh gravity tree
   const auto t = phases_.scope("snapshots");
   SnapshotMeta meta;
   meta.time = time();

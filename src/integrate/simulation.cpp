@@ -164,6 +164,7 @@ std::string Simulation::snapshot_path(int index) const {
 
 void Simulation::reorder() {
   // Space-filling-curve order of each type's range: neighbours in memory are neighbours in space.
+  grav_rebuild_ = true;
   for (int t = 0; t < kNumTypes; ++t) {
     const std::size_t n = p_.count[t], o = p_.offset(t);
     if (n < 2) continue;

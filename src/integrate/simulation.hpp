@@ -196,6 +196,7 @@ class Simulation {
   std::size_t isph_fallbacks_logged_ = 0;
   std::array<uint64_t, kNumStepCriteria> step_criteria_{};  // step_criteria()
   uint64_t woken_steps_ = 0;
+  bool grav_rebuild_ = true;  // next gravity evaluation builds its tree (force_assembly.cpp)
   std::size_t z_clamped_logged_ = 0;
   std::size_t h_limited_logged_ = 0;
 };

@@ -59,6 +59,7 @@ void Simulation::apply_sources() {
   s.gas_tree = &gas_tree_;
   s.predict = [this](std::span<const uint32_t> idx) { predict_gas(idx); };
   pending_ = sources_->apply(p_, s);
+  if (!pending_.spawned.empty()) grav_rebuild_ = true;  // new particles: the indices moved
   for (uint32_t i : nl_owner_) pos_in_list_[i] = -1;
   if (sources_->clamped_metallicity() > z_clamped_logged_) {
     log_->warn("cooling: {} particle updates so far had Z above the top Sutherland & Dopita table "
@@ -95,6 +96,7 @@ void Simulation::convert_gas_to_stars() {
   if (!sources_ || pending_.converted.empty()) return;
   const auto t = phases_.scope("sources");
   const ParticleMoves mv = p_.convert_gas_to_stars(pending_.converted, pending_.converted_stamp);
+  grav_rebuild_ = true;  // particles moved between the type ranges
   // The driver's own gas arrays follow the moves; the rest is rebuilt by the next force step.
   mv.apply_gas(ti_pred_);
   if (!a_old_.empty()) mv.apply(a_old_);
