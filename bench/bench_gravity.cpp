@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
   const bool cost_only = argc > 3 && std::string(argv[3]) == "cost";
   const int leaf = argc > 4 ? std::atoi(argv[4]) : GravityParams{}.leaf_size;  // tree leaf size
   omp_set_num_threads(threads);
-  std::printf("# bench_gravity N = %zu, threads = %d\n", n, threads);
+  std::printf("# bench_gravity N = %zu, threads = %d, leaf size %d, groups of <= 32 targets\n", n, threads, leaf);
 
   // ---- tree, Plummer sphere ----
   InitialConditions ic = ics::plummer_sphere(n, 42);
