@@ -9,10 +9,14 @@ dark matter and boundary particles within r200 of the analysis centre and prints
 f_gas / (Omega_b / Omega_m), with the analysis' own S0 and f_gas_500 beside them.
 """
 import argparse
+import os
 import sys
 
 import h5py
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from figures import read_csv  # noqa: E402  (the one reader of our CSV format)
 
 
 def main():
@@ -23,11 +27,10 @@ def main():
     ap.add_argument("--omega-b", type=float, default=0.0486)
     ap.add_argument("--omega-m", type=float, default=0.3)
     a = ap.parse_args()
-    rows = [l for l in open(a.frame) if not l.startswith("#")]
-    if len(rows) < 2:
+    cols, _, _ = read_csv(a.frame)
+    if not cols or len(next(iter(cols.values()))) == 0:
         sys.exit(f"{a.frame}: no data row")
-    names = [h.split(" [")[0] for h in rows[0].strip().split(",")]
-    fr = dict(zip(names, (float(x) for x in rows[1].split(","))))
+    fr = {k: float(v[0]) for k, v in cols.items()}
     cosmic = a.omega_b / a.omega_m
     with h5py.File(a.snapshot, "r") as f:
         scale = f["Header"].attrs["Time"]

@@ -70,7 +70,6 @@ class Solver {
 
   const GravityParams& params() const { return par_; }
   const GravityStats& stats() const { return stats_; }
-  const tree::Octree& tree() const { return tree_; }
   double r_split() const { return rs_; }
 
  private:

@@ -5,7 +5,6 @@
 // mass (d = x_target - com, S = sum m s s^T) is, to second order,
 //   Phi = -G [M g + (tr S g1 + d.S.d g2) / 2]
 //   a   =  G [M g1 d + (tr S g2 d + 2 g2 S d + g3 (d.S.d) d) / 2].
-#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -41,7 +40,7 @@ inline Radial truncated(double r, double rs) {
 
 // E(x) = erfc(x / 2) and e(x) = exp(-x^2 / 4), x = r / r_s, tabulated for the tree walk (erfc
 // and exp cost ~4x a Newtonian term). Linear interpolation on 8192 intervals over [0, x_max]:
-// absolute error < 1e-8; beyond x_max the functions are evaluated exactly.
+// absolute error < 1e-8 (read by truncation_lookup below, which gives 0 beyond x_max).
 struct TruncationTable {
   static constexpr int kN = 8192;
   double x_max = 0, inv_dx = 0;
@@ -57,19 +56,6 @@ struct TruncationTable {
       E[k] = std::erfc(0.5 * x);
       e[k] = std::exp(-0.25 * x * x);
     }
-  }
-  // E and e at x = r / r_s.
-  void lookup(double x, double& Ev, double& ev) const {
-    if (x >= x_max) {
-      Ev = std::erfc(0.5 * x);
-      ev = std::exp(-0.25 * x * x);
-      return;
-    }
-    const double t = x * inv_dx;
-    const int k = static_cast<int>(t);
-    const double f = t - k;
-    Ev = E[k] + f * (E[k + 1] - E[k]);
-    ev = e[k] + f * (e[k + 1] - e[k]);
   }
 };
 

@@ -24,40 +24,38 @@ struct Wrap {
       gl[k] = box.periodic[k] ? box.length[k] : inf;
     }
   }
-  double sep(double d, int k) const {
-    d = d > hl[k] ? d - wl[k] : d;
-    return d < -hl[k] ? d + wl[k] : d;
+  // Minimum image of a separation d along a dimension with half length `half` and length `len`
+  // (half = inf where open); branch-free, for the vector loops too.
+  static double min_image(double d, double half, double len) {
+    d = d > half ? d - len : d;
+    return d < -half ? d + len : d;
+  }
+  double sep(double d, int k) const { return min_image(d, hl[k], wl[k]); }
+  // Minimum-image separation of the intervals [lo, hi] and [a, b] along dimension k (0 where
+  // they overlap): the distance a point of one can be from the other at least.
+  double gap(double lo, double hi, double a, double b, int k) const {
+    const double d1 = a - hi, d2 = lo - b;  // > 0 when [a, b] lies above / below [lo, hi]
+    return std::max(std::min(std::max(d1, d2), gl[k] + std::min(d1, d2)), 0.0);
   }
   // Squared minimum-image distance from p to the box [lo, hi].
   double box_dist2(const Vec3& lo, const Vec3& hi, const Vec3& p) const {
     double s = 0;
     for (int k = 0; k < 3; ++k) {
-      const double a = lo[k] - p[k], b = p[k] - hi[k];
-      double d = std::min(std::max(a, b), gl[k] + std::min(a, b));
-      d = std::max(d, 0.0);
+      const double d = gap(lo[k], hi[k], p[k], p[k], k);
       s += d * d;
     }
     return s;
   }
 };
 
-// Pair term (softened, optionally truncated): adds to a, ph. d = x_source - x_target. With a
-// table the truncation is interpolated (tree walk), without it evaluated exactly (reference).
+// Pair term of the direct-summation reference (softened, truncated exactly with r_s > 0): adds
+// to a, ph. d = x_source - x_target.
 inline void pair_term(const Vec3& d, double r2, double m, double h, double rs, double G, Vec3& a,
-                      double& ph, const detail::TruncationTable* table = nullptr) {
+                      double& ph) {
   const double r = std::sqrt(r2);
   const SplineFactors sf = spline_softened(r, h);
   double ff = 1, fp = 1;
-  if (rs > 0) {
-    if (table) {
-      double E, e;
-      table->lookup(r / rs, E, e);
-      fp = E;
-      ff = E + r / (rs * std::sqrt(std::numbers::pi)) * e;
-    } else {
-      detail::truncation_factors(r, rs, ff, fp);
-    }
-  }
+  if (rs > 0) detail::truncation_factors(r, rs, ff, fp);
   const double s = G * m * sf.f * ff;
   a.x += s * d.x;
   a.y += s * d.y;
@@ -151,14 +149,6 @@ void TreeGravity::set_sources(const tree::Octree& tree, const double* mass, cons
 
 namespace {
 
-// Minimum-image separation of the intervals [lo, hi] and [a, b] along dimension k (0 where
-// they overlap): the distance a point of one can be from the other at least.
-inline double interval_gap(double lo, double hi, double a, double b, const Wrap& w, int k) {
-  const double d1 = a - hi, d2 = lo - b;  // > 0 when [a, b] lies above / below [lo, hi]
-  double d = std::min(std::max(d1, d2), w.gl[k] + std::min(d1, d2));
-  return std::max(d, 0.0);
-}
-
 // A group of targets (consecutive in tree-slot order, below one node of at most kGroupMax
 // points): one walk with the opening criteria applied to the whole group, then the interaction
 // lists it produced evaluated for each target (vector loops over the lists).
@@ -233,9 +223,9 @@ void eval_target(const Lists& L, const Wrap& w, const detail::TruncationTable& t
 #pragma omp simd reduction(+ : ax, ay, az, ph)
   for (std::size_t c = 0; c < nn; ++c) {
     double dx = xi - NX[c], dy = yi - NY[c], dz = zi - NZ[c];
-    dx = dx > hx ? dx - wx : (dx < -hx ? dx + wx : dx);
-    dy = dy > hy ? dy - wy : (dy < -hy ? dy + wy : dy);
-    dz = dz > hz ? dz - wz : (dz < -hz ? dz + wz : dz);
+    dx = Wrap::min_image(dx, hx, wx);
+    dy = Wrap::min_image(dy, hy, wy);
+    dz = Wrap::min_image(dz, hz, wz);
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
     detail::Radial g;
     if constexpr (SR) {
@@ -261,9 +251,9 @@ void eval_target(const Lists& L, const Wrap& w, const detail::TruncationTable& t
 #pragma omp simd reduction(+ : bx, by, bz, bp)
   for (std::size_t c = 0; c < np; ++c) {
     double dx = PX[c] - xi, dy = PY[c] - yi, dz = PZ[c] - zi;
-    dx = dx > hx ? dx - wx : (dx < -hx ? dx + wx : dx);
-    dy = dy > hy ? dy - wy : (dy < -hy ? dy + wy : dy);
-    dz = dz > hz ? dz - wz : (dz < -hz ? dz + wz : dz);
+    dx = Wrap::min_image(dx, hx, wx);
+    dy = Wrap::min_image(dy, hy, wy);
+    dz = Wrap::min_image(dz, hz, wz);
     const double r2 = dx * dx + dy * dy + dz * dz;
     const double r = std::sqrt(r2);
     const SplineFactors sf = spline_softened(r, kSplineSupport * std::max(eps_i, PE[c]));
@@ -391,7 +381,7 @@ uint64_t TreeGravity::evaluate(std::span<const uint32_t> targets, const double* 
         if (short_range) {
           double g2 = 0;
           for (int k = 0; k < 3; ++k) {
-            const double g = interval_gap(glo[k], ghi[k], nd.lo[k], nd.hi[k], w, k);
+            const double g = w.gap(glo[k], ghi[k], nd.lo[k], nd.hi[k], k);
             g2 += g * g;
           }
           if (g2 > rcut2) continue;
@@ -408,7 +398,7 @@ uint64_t TreeGravity::evaluate(std::span<const uint32_t> targets, const double* 
           const double lim = 0.6 * m.len;
           bool inside = true;
           for (int k = 0; k < 3 && inside; ++k)
-            inside = interval_gap(glo[k], ghi[k], m.centre[k], m.centre[k], w, k) < lim;
+            inside = w.gap(glo[k], ghi[k], m.centre[k], m.centre[k], k) < lim;
           open = inside;
         }
         if (!open) {

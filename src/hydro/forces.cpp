@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <vector>
 
 #include "hydro/gradients/integral.hpp"
 #include "hydro/gradients/standard.hpp"
@@ -46,8 +45,7 @@ struct ForceConsts {
 // GCC 12 does not vectorise a select on a loop-invariant bool.
 template <class K, class S, bool Corr, bool Vf>
 inline void force_kernel(std::size_t i, std::span<const uint32_t> nbrs, const detail::GasView v,
-                         const double* __restrict fbd, const detail::Wrap& wrap, const ForceConsts& fc,
-                         ForceOut& out) {
+                         const detail::Wrap& wrap, const ForceConsts& fc, ForceOut& out) {
   const double xi = v.x[i], yi = v.y[i], zi = v.z[i];
   const double vxi = v.vx[i], vyi = v.vy[i], vzi = v.vz[i];
   const double hinv_i = 1.0 / v.h[i], rhoi = v.rho[i];
@@ -76,8 +74,12 @@ inline void force_kernel(std::size_t i, std::span<const uint32_t> nbrs, const de
     const double hinv_j = 1.0 / v.h[j], rhoj = v.rho[j], mj = v.m[j];
     // eqs. (11)-(12)
     const gradients::G3 Ai = S::template A<K>(c0, c1, c2, c3, c4, c5, fbi, dx, dy, dz, r, rinv, hinv_i);
-    const gradients::G3 Aj = S::template A<K>(v.c0[j], v.c1[j], v.c2[j], v.c3[j], v.c4[j], v.c5[j],
-                                              fbd[j], dx, dy, dz, r, rinv, hinv_j);
+    // j's fallback flag from its C: a fallback has C = 0, any other C is the inverse of a
+    // positive-definite tau (C_xx > 0). (Reading isph_fallback, bytes, would stop vectorisation.)
+    const double c0j = v.c0[j];
+    const double fbj = c0j == 0.0 ? 1.0 : 0.0;
+    const gradients::G3 Aj = S::template A<K>(c0j, v.c1[j], v.c2[j], v.c3[j], v.c4[j], v.c5[j], fbj, dx, dy,
+                                              dz, r, rinv, hinv_j);
     const double omj = v.omega[j];  // loaded unconditionally: a conditional load stops vectorisation
     const double qj = pfac * v.P[j] / ((om ? omj : 1.0) * rhoj);
     const double pi_i = qi / (vf ? rhoj : rhoi), pi_j = qj / (vf ? rhoi : rhoj);
@@ -135,9 +137,6 @@ void force_loop(Particles& p, const tree::NeighbourList& nl, std::span<const uin
   const detail::GasView v(p);
   const detail::Wrap wrap(p.box);
   const double a = ex.a, gamma = hp.gamma;
-  // isph_fallback as doubles: the vector loop cannot gather bytes (GCC 12, AVX2).
-  std::vector<double> fbd(p.n_gas());
-  for (std::size_t j = 0; j < fbd.size(); ++j) fbd[j] = v.fb[j];
   const bool comoving = a != 1.0 || ex.hubble != 0.0;
   // Energy budget of one evaluation (static coordinates, symmetric lists, pair antisymmetry
   // A~_ji(h_i) = -A_ij(h_i)), with p_i the pressure factor of eq. (13) and eq. (21) adiabatic:
@@ -180,16 +179,16 @@ void force_loop(Particles& p, const tree::NeighbourList& nl, std::span<const uin
     if constexpr (S::needs_matrix) {
       if (fc.volume_form) {
         if (fc.energy_corr)
-          force_kernel<K, S, true, true>(i, nbrs, v, fbd.data(), wrap, fc, o);
+          force_kernel<K, S, true, true>(i, nbrs, v, wrap, fc, o);
         else
-          force_kernel<K, S, false, true>(i, nbrs, v, fbd.data(), wrap, fc, o);
+          force_kernel<K, S, false, true>(i, nbrs, v, wrap, fc, o);
       } else if (fc.energy_corr) {
-        force_kernel<K, S, true, false>(i, nbrs, v, fbd.data(), wrap, fc, o);
+        force_kernel<K, S, true, false>(i, nbrs, v, wrap, fc, o);
       } else {
-        force_kernel<K, S, false, false>(i, nbrs, v, fbd.data(), wrap, fc, o);
+        force_kernel<K, S, false, false>(i, nbrs, v, wrap, fc, o);
       }
     } else {
-      force_kernel<K, S, false, false>(i, nbrs, v, fbd.data(), wrap, fc, o);
+      force_kernel<K, S, false, false>(i, nbrs, v, wrap, fc, o);
     }
     pairs += nbrs.size();
     p.ax[i] = o.ax;

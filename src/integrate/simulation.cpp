@@ -265,12 +265,12 @@ void Simulation::start_from_ics(InitialConditions ics) {
     if (ics_rho && !ics.has_density)
       cfg_.fail("hydro.continuity_initial_density",
                 "\"ics\", but the ICs (" + ics.description + ") carry no gas density (PartType0/Density)");
-    std::vector<double> rho_ics;
-    if (ics_rho) rho_ics.assign(g.rho.begin(), g.rho.end());
-    hydro::compute_density(p_, gas_tree_, all_gas, hp_, hstats_, ex);
     if (ics_rho) {
-      rho_sum_.assign(g.rho.begin(), g.rho.end());
-      std::copy(rho_ics.begin(), rho_ics.end(), g.rho.begin());
+      rho_sum_.resize(ng);
+      hydro::compute_density(p_, gas_tree_, all_gas, hp_, hstats_, ex, hydro::DensityUpdate::SmoothingLength,
+                             rho_sum_);
+    } else {
+      hydro::compute_density(p_, gas_tree_, all_gas, hp_, hstats_, ex);
     }
     // A of the ICs' u; then P = A rho^gamma. Comoving: the ICs' u is physical (GADGET
     // convention) and rho = rho_c / a^3 (eos::IdealGas).
