@@ -94,7 +94,7 @@ isph_test(test_cosmology LIBS isph_cosmology)
 isph_test(test_cosmo_ics LIBS isph_ics isph_analysis)
 isph_test(test_zoom LIBS isph_ics)
 add_test(NAME test_zoom_fixture COMMAND test_zoom --gtest_filter=Zoom.EnclosesTheHaloAndHasTheMeanDensity)
-set_tests_properties(test_zoom_fixture PROPERTIES FIXTURES_SETUP zoom_parent)
+set_tests_properties(test_zoom_fixture PROPERTIES FIXTURES_SETUP zoom_parent)  # its folder: below
 add_test(NAME test_cli_cosmo
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_cosmo.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(test_cli_cosmo PROPERTIES FIXTURES_REQUIRED zoom_parent TIMEOUT 600)
@@ -160,5 +160,8 @@ get_property(isph_plain_tests DIRECTORY PROPERTY TESTS)
 if(isph_plain_tests)
   set_tests_properties(${isph_plain_tests} PROPERTIES ENVIRONMENT "${ISPH_TEST_ENV}")
 endif()
+# The zoom fixture keeps its files in a folder of its own, which test_cli_cosmo reads.
+set_tests_properties(test_zoom_fixture PROPERTIES
+  ENVIRONMENT "${ISPH_TEST_ENV};ISPH_ZOOM_FIXTURE_DIR=${PROJECT_BINARY_DIR}/test_zoom_fixture")
 # Star formation and supernova feedback recipes (issue 10 items 2-3; src/physics)
 isph_test(test_star_formation LIBS isph_physics)

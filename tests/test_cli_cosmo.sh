@@ -15,7 +15,7 @@ set -e
 test $rc -eq 2
 grep -q "box.lpt" "$out/bad.err"
 test ! -e "$out/bad.hdf5"
-z=$bin/test_zoom
+z=$bin/test_zoom_fixture
 cat > "$out/zoom.toml" <<EOT
 [zoom]
 parent_ics = "$z/parent_ics.hdf5"

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <numbers>
 
@@ -35,10 +36,7 @@ std::string box_toml(int n, double L, uint64_t seed) {
 
 void write_halos(const std::string& path, const std::vector<Vec3>& c, const std::vector<double>& r, const std::vector<double>& m,
                  double box_kpc, double h) {
-  // Written to a temporary and renamed: ctest runs the Zoom tests in parallel processes that all
-  // (re)write these identical fixture files.
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  h5::File f = h5::File::create(tmp);
+  h5::File f = h5::File::create(path);
   const h5::Group g = f.root().create_group("Halos");
   std::vector<double> cc, rp;
   for (const Vec3& v : c) cc.insert(cc.end(), {v.x, v.y, v.z});
@@ -51,14 +49,27 @@ void write_halos(const std::string& path, const std::vector<Vec3>& c, const std:
   g.write_attr<double>("HubbleParam", h);
   g.write_attr<double>("BoxSize", box_kpc);
   f.close();
-  std::filesystem::rename(tmp, path);
 }
+
+// ctest runs each Zoom test in its own process, in parallel: every process writes its fixture files
+// into a folder of its own, removed when the process ends. ISPH_ZOOM_FIXTURE_DIR names a folder
+// that is kept instead (the ctest fixture test_zoom_fixture, read by test_cli_cosmo).
+struct ScratchDir {
+  bool keep = std::getenv("ISPH_ZOOM_FIXTURE_DIR") != nullptr;
+  std::string path = keep ? std::string(std::getenv("ISPH_ZOOM_FIXTURE_DIR"))
+                          : std::string(ISPH_BINARY_DIR) + "/test_zoom/pid" + std::to_string(::getpid());
+  ScratchDir() { std::filesystem::create_directories(path); }
+  ~ScratchDir() {
+    std::error_code ec;
+    if (!keep) std::filesystem::remove_all(path, ec);
+  }
+};
 
 const Parent& parent() {
   static const Parent P = [] {
     Parent p;
-    p.dir = std::string(ISPH_BINARY_DIR) + "/test_zoom";
-    std::filesystem::create_directories(p.dir);
+    static const ScratchDir scratch;
+    p.dir = scratch.path;
     p.ics = p.dir + "/parent_ics.hdf5";
     p.snap = p.dir + "/parent_z0.hdf5";
     p.halos = p.dir + "/halos.hdf5";
