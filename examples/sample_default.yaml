@@ -2,9 +2,9 @@
 # finishes in <= 3 hours on a 2-core machine -- two parent DM boxes of 200 and 100 Mpc/h (the
 # paper halves the box size from 1600 down to 200 Mpc/h) at 48^3, the 8 most massive haloes of
 # each by M200 (16 clusters: 4 RX and 4 PT by the Pi3 quartiles), 24^3 zoom lattices (paper:
-# 74^3), adiabatic ISPH and standard SPH (hydro.gradients = "standard"), analysis at z = 0.12
-# and 0 on a 64^3 spectrum grid. Projected cost and per-stage table: docs/BENCHMARKS.md
-# ("The cluster sample").
+# 74^3), adiabatic and radiative ISPH (the paper's two halves; add adiabatic_std or radiative_std
+# for the standard-SPH comparison), analysis at z = 0.12 and 0 on a 64^3 spectrum grid.
+# Measured cost and per-stage table: docs/BENCHMARKS.md ("The cluster sample").
 sample:
   name: default
   out_dir: out/sample_default
@@ -26,7 +26,7 @@ zoom:
 run:
   dt_max: 0.0326
   theta: 0.5
-physics: [adiabatic, adiabatic_std]
+physics: [adiabatic, radiative]
 epochs: [0.0, 0.12]
 analysis:
   grid: 64
