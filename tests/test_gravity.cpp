@@ -92,7 +92,7 @@ Errors compare(const std::vector<Vec3>& a, const std::vector<double>& pa, const 
 
 // Tree forces at the targets (relative criterion: a_old from a first geometric pass, as in a run).
 Errors tree_errors(const Set& s, const std::vector<uint32_t>& targets, TreeParams par,
-                   uint64_t* interactions = nullptr) {
+                   uint64_t* interactions = nullptr, double aold_scale = 1.0) {
   tree::Octree t;
   t.build(s.x.data(), s.y.data(), s.z.data(), s.size(), s.box, 8);
   TreeGravity tg;
@@ -104,7 +104,7 @@ Errors tree_errors(const Set& s, const std::vector<uint32_t>& targets, TreeParam
     std::vector<Vec3> a(targets.size());
     std::vector<double> p(targets.size());
     tg.evaluate(targets, nullptr, g, a.data(), p.data());
-    for (std::size_t k = 0; k < targets.size(); ++k) aold[targets[k]] = norm(a[k]);
+    for (std::size_t k = 0; k < targets.size(); ++k) aold[targets[k]] = aold_scale * norm(a[k]);
   }
   std::vector<Vec3> a(targets.size()), ref(targets.size());
   std::vector<double> p(targets.size()), pref(targets.size());
@@ -186,6 +186,34 @@ TEST(TreeGravity, PlummerMatchesDirectSummation) {
   mono.opening = Opening::Geometric;
   mono.quadrupole = false;
   EXPECT_GT(tree_errors(s, targets, mono).median, 1.5 * g.median);
+}
+
+TEST(TreeGravity, RelativeWithGeometricAcceptanceCostsNoMoreThanEither) {
+  // gravity.theta_accept: a node is opened only when both the relative and the geometric
+  // criterion open it, so the walk costs no more than either alone, and its error stays within
+  // the worse of the two. On a Plummer sphere whose targets carry a tiny |a_old| (as a
+  // vacuum-boundary zoom's peculiar accelerations at high z), the relative walk alone opens
+  // nearly everything.
+  const Set s = plummer_set(20000, 0.01);
+  const auto targets = every(s.size(), 10);
+  for (double scale : {1.0, 1e-3}) {
+    TreeParams rel, geo, both;
+    geo.opening = Opening::Geometric;
+    geo.theta = 0.6;
+    both.theta_accept = 0.6;
+    uint64_t n_rel = 0, n_geo = 0, n_both = 0;
+    const Errors er = tree_errors(s, targets, rel, &n_rel, scale);
+    const Errors eg = tree_errors(s, targets, geo, &n_geo, scale);
+    const Errors eb = tree_errors(s, targets, both, &n_both, scale);
+    std::printf("|a_old| x %g: interactions/particle relative %.0f, theta 0.6 %.0f, both %.0f; p99 %.2e %.2e %.2e\n",
+                scale, double(n_rel) / targets.size(), double(n_geo) / targets.size(),
+                double(n_both) / targets.size(), er.p99, eg.p99, eb.p99);
+    EXPECT_LE(n_both, std::min(n_rel, n_geo));
+    EXPECT_LE(eb.p99, 1.05 * std::max(er.p99, eg.p99));
+    if (scale < 1) {
+      EXPECT_LT(n_both, 0.5 * n_rel);  // the case the option is for
+    }
+  }
 }
 
 TEST(TreeGravity, UniformCubeMatchesDirectSummation) {

@@ -159,6 +159,10 @@ Schema build() {
                {"relative", "geometric"}));
   s.add(ranged(def("gravity.alpha", T::Float, 0.005, "relative opening tolerance alpha"), 0.0, 1.0, true));
   s.add(ranged(def("gravity.theta", T::Float, 0.7, "geometric opening angle (also the first force evaluation)"), 0.0, 2.0, true));
+  s.add(ranged(def("gravity.theta_accept", T::Float, 0.0,
+                   "relative opening: also accept a node with l < theta_accept r (0: off); bounds the cost by the "
+                   "geometric walk's where |a_old| is tiny (high-z zooms)"),
+               0.0, 2.0));
   s.add(def("gravity.quadrupole", T::Bool, true, "quadrupole terms of tree nodes"));
   s.add(choice(def("gravity.softening", T::String, std::string("fixed"),
                    "softening: fixed (softening_length), mass_scaled (eps = 15 kpc (m / 6.2e8 Msun)^(1/3), Sect. 3) or ics (Softening dataset)"),

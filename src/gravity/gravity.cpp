@@ -17,6 +17,7 @@ GravityParams GravityParams::from_config(const Config& cfg) {
   p.tree.opening = op == "geometric" ? Opening::Geometric : Opening::Relative;
   p.tree.alpha = cfg.get_float("gravity.alpha");
   p.tree.theta = cfg.get_float("gravity.theta");
+  p.tree.theta_accept = cfg.get_float("gravity.theta_accept");
   p.tree.quadrupole = cfg.get_bool("gravity.quadrupole");
   const std::string soft = cfg.get_string("gravity.softening");
   p.softening = soft == "mass_scaled" ? SofteningRule::MassScaled

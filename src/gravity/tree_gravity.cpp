@@ -292,7 +292,7 @@ uint64_t TreeGravity::evaluate(std::span<const uint32_t> targets, const double* 
   double len_open = std::numeric_limits<double>::infinity();
   for (int k = 0; k < 3; ++k)
     if (box.periodic[k]) len_open = std::min(len_open, 0.25 * box.length[k]);
-  const double theta2 = par.theta * par.theta;
+  const double theta2 = par.theta * par.theta, accept2 = par.theta_accept * par.theta_accept;
   if (short_range) table_.build(2.0 * par.r_cut / rs + 1.0);
   const detail::TruncationTable& tab = table_;
   const bool quad = par.quadrupole;
@@ -391,7 +391,7 @@ uint64_t TreeGravity::evaluate(std::span<const uint32_t> targets, const double* 
         bool open = r2 <= hmax * hmax || m.len > len_open;
         if (!open) {
           const double l2 = m.len * m.len;
-          open = (any_rel && m.mass * l2 > rel * r2 * r2) || (any_geo && l2 > theta2 * r2);
+          open = (any_rel && m.mass * l2 > rel * r2 * r2 && l2 >= accept2 * r2) || (any_geo && l2 > theta2 * r2);
         }
         if (!open) {
           // GADGET-2's guard: open when a target can lie within 0.6 l of the node's centre.

@@ -4,6 +4,10 @@
 // tree.nodes(), monopole + quadrupole, two opening criteria:
 //  - geometric (Barnes & Hut): open if l > theta r (used when no previous acceleration exists);
 //  - relative (GADGET-2, Springel 2005, eq. 18): accept if G M / r^2 (l / r)^2 <= alpha |a_old|;
+//    optionally also accept what the geometric test l < theta_accept r accepts, which bounds the
+//    cost by that geometric walk's where |a_old| is tiny (the peculiar accelerations of a
+//    vacuum-boundary zoom at high z) and leaves the relative criterion in charge where forces are
+//    strong (the cluster at late times);
 // and, whatever the criterion, a node is opened when the target lies inside the node's box
 // enlarged by 0.6 l about its centre (GADGET-2's guard against large nodes with a distant centre
 // of mass), and when r < 2.8 max(eps_target, eps_max of the node) (inside the softening the
@@ -43,6 +47,7 @@ struct TreeParams {
   Opening opening = Opening::Relative;
   double alpha = 0.005;    // relative criterion tolerance
   double theta = 0.7;      // geometric opening angle
+  double theta_accept = 0; // relative: also accept nodes with l < theta_accept r (0: off)
   bool quadrupole = true;  // include the second-order terms of accepted nodes
   double G = 1;
   // TreePM short range: r_s > 0 enables the erfc truncation and the cutoff r_cut.

@@ -47,6 +47,7 @@ int64_t Simulation::drift_to_next() {
   auto& g = p_.gas;
   const double h_max = hydro::max_smoothing_length(p_.box, hp_);
   if (ti_pred_.size() != ng) ti_pred_.assign(ng, ti_current_);
+  const bool como = cosmo_ != nullptr;
   // Positions of everyone, and h of the gas (the neighbour searches need every h: symmetric
   // lists, eq. 9); the rest of the gas state is predicted on demand (predict_gas), so a step with
   // few active particles does not pay the O(N) transcendental functions of the full prediction.
@@ -58,7 +59,7 @@ int64_t Simulation::drift_to_next() {
     if (i >= ng) continue;
     // h follows the continuity equation until recomputed: d ln h/dt = div v / 3 (comoving:
     // div_x w = a^2 (div v - 3H) held since the particle's last force evaluation).
-    const double div = comoving_divergence(g.div_v[i], p_.ti_begin[i]);
+    const double div = como ? comoving_divergence(g.div_v[i], p_.ti_begin[i]) : g.div_v[i];
     g.h[i] = std::min(h_max, g.h[i] * std::exp(div * dt / 3.0));
   }
   ti_current_ = ti_next;

@@ -8,6 +8,8 @@
 //   outputs.cpp         energy.csv, snapshots, progress lines
 #include <spdlog/spdlog.h>
 
+#include <omp.h>
+
 #include <cmath>
 
 #include "hydro/hydro.hpp"
@@ -16,6 +18,7 @@
 namespace isph::integrate {
 
 void Simulation::step() {
+  if (memo_.size() < static_cast<std::size_t>(omp_get_max_threads())) memo_.resize(omp_get_max_threads());
   open_kick();                              // v, A of the particles starting a step: to mid-step
   const int64_t ti_prev = ti_current_;
   drift_to_next();                          // to the earliest step end: x of all, h of the gas

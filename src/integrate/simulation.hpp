@@ -139,6 +139,19 @@ class Simulation {
   double kick_factor(double ti0, double ti1) const { return time_integral(ti0, ti1, 1.0); }
   double entropy_kick_factor(double ti0, double ti1) const { return time_integral(ti0, ti1, 0.0); }
   double drift_factor(double ti0, double ti1) const { return time_integral(ti0, ti1, 2.0); }
+  // Comoving runs: each of a(ti), H(a(ti)) and int dt / a^p costs several exp/log/sqrt, and the
+  // per-particle loops ask for the same few ticks (the step boundaries and midpoints of the time
+  // bins) again and again: one direct-mapped memo per thread holds the recent ones. Values are
+  // the function's own, so the memo changes no result.
+  struct ExpansionMemo {
+    struct Entry {
+      double t0 = -1, t1 = -1, key = 0, value = 0;
+    };
+    std::array<Entry, 256> e;
+  };
+  template <class F>
+  double memoised(double t0, double t1, double key, F&& compute) const;
+  mutable std::vector<ExpansionMemo> memo_;  // one per OpenMP thread (sized by step())
 
   Config cfg_;
   // This run's log (output.dir/isph.log and the console), made by setup_outputs; until then the
