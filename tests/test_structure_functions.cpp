@@ -63,6 +63,53 @@ TEST(StructureFunctions, LinearFieldIsExactAndLongitudinal) {
     }
 }
 
+TEST(StructureFunctions, DensityWeightKeepsVelocityUnits) {
+  // w = sqrt(rho / <rho>_sample): rescaling every density by 1e3 (another density unit) changes
+  // nothing, and a density that doubles in one half of the box weights that half's velocities by
+  // sqrt(4/3) and the other's by sqrt(2/3) (<rho> = 1.5 rho_low): for u = A x, S2 of each pair
+  // is then |w_i A x_i - w_s A x_s|^2, summed here directly.
+  Particles p = lattice(12, false);
+  const double A = 2.0;
+  for (std::size_t j = 0; j < p.n_gas(); ++j) {
+    p.vx[j] = A * p.x[j];
+    p.vy[j] = A * p.y[j];
+    p.vz[j] = A * p.z[j];
+    p.gas.rho[j] = p.x[j] < 0.5 ? 1.0 : 2.0;
+  }
+  const tree::Octree t = make_tree(p);
+  StructureParams sp;
+  sp.fraction = 1.0;
+  sp.r_min = 0.1;
+  sp.r_max = 0.9;
+  sp.n_bins = 4;
+  sp.weight = VelocityWeight::SqrtRho;
+  const StructureFunctions a = structure_functions(p, t, sp);
+  for (std::size_t j = 0; j < p.n_gas(); ++j) p.gas.rho[j] *= 1e3;
+  const StructureFunctions b = structure_functions(p, t, sp);
+  // The reference: all pairs (s, i), s != i, binned as the code bins them.
+  const std::size_t n = p.n_gas();
+  double mean = 0;
+  for (std::size_t j = 0; j < n; ++j) mean += p.gas.rho[j];
+  mean /= double(n);
+  std::vector<double> sum(sp.n_bins), cnt(sp.n_bins);
+  for (std::size_t s0 = 0; s0 < n; ++s0)
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i == s0) continue;
+      const Vec3 d = p.pos(i) - p.pos(s0);
+      const double r = norm(d);
+      if (r < sp.r_min || r >= sp.r_max) continue;
+      const int bin = int(std::log(r / sp.r_min) / std::log(sp.r_max / sp.r_min) * sp.n_bins);
+      const double wi = std::sqrt(p.gas.rho[i] / mean), ws = std::sqrt(p.gas.rho[s0] / mean);
+      const Vec3 du = p.vel(i) * wi - p.vel(s0) * ws;
+      sum[bin] += dot(du, du);
+      cnt[bin] += 1;
+    }
+  for (int k = 0; k < sp.n_bins; ++k) {
+    EXPECT_NEAR(b.S2[k], a.S2[k], 1e-12 * a.S2[k]) << k;
+    EXPECT_NEAR(a.S2[k], sum[k] / cnt[k], 1e-9 * a.S2[k]) << k;
+  }
+}
+
 TEST(StructureFunctions, BoundedPartnersMatchAllPairs) {
   Particles p = lattice(32, true);
   RandomFieldParams rp;

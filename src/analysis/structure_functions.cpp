@@ -40,19 +40,6 @@ StructureFunctions structure_functions(const Particles& p, const tree::Octree& t
   for (int b = 0; b <= nb; ++b) edge[b] = std::exp(lmin + b * dl);
   edge[nb] = sp.r_max;
 
-  // Positions, weighted velocities and pair volumes interleaved: one cache line per partner
-  // (the random partners are random memory accesses).
-  struct alignas(64) PV {
-    double x, y, z, ux, uy, uz, vol, pad;
-  };
-  std::vector<PV> pv(ng);
-#pragma omp parallel for num_threads(nt) schedule(static)
-  for (std::size_t j = 0; j < ng; ++j) {
-    const double w = sp.weight == VelocityWeight::SqrtRho ? std::sqrt(p.gas.rho[j]) : 1.0;
-    pv[j] = {p.x[j], p.y[j], p.z[j], w * p.vx[j], w * p.vy[j], w * p.vz[j],
-             sp.volume_weighted ? p.mass[j] / p.gas.rho[j] : 1.0, 0.0};
-  }
-
   // The sample: gas within sample_radius of the centre (Sect. 4.1: r200).
   std::vector<uint32_t> sample;
   std::vector<uint8_t> in_sample(ng, 0);
@@ -65,6 +52,26 @@ StructureFunctions structure_functions(const Particles& p, const tree::Octree& t
     in_sample[j] = 1;
   }
   const std::size_t nsam = sample.size();
+  // Density weighting (sqrt(rho) as for the spectrum, Sect. 4.3) about the sample's mean density,
+  // w = sqrt(rho / <rho>): S2 stays in velocity^2, comparable with the unweighted S2 (the paper's
+  // Fig. 6 draws both on one axis), and independent of the density unit.
+  double rho_ref = 0;
+  for (const uint32_t j : sample) rho_ref += p.gas.rho[j];
+  rho_ref = nsam > 0 ? rho_ref / double(nsam) : 1.0;
+  const double inv_rho_ref = rho_ref > 0 ? 1.0 / rho_ref : 1.0;
+  // Positions, weighted velocities and pair volumes interleaved: one cache line per partner
+  // (the random partners are random memory accesses).
+  struct alignas(64) PV {
+    double x, y, z, ux, uy, uz, vol, pad;
+  };
+  std::vector<PV> pv(ng);
+#pragma omp parallel for num_threads(nt) schedule(static)
+  for (std::size_t j = 0; j < ng; ++j) {
+    const double w = sp.weight == VelocityWeight::SqrtRho ? std::sqrt(p.gas.rho[j] * inv_rho_ref) : 1.0;
+    pv[j] = {p.x[j], p.y[j], p.z[j], w * p.vx[j], w * p.vy[j], w * p.vz[j],
+             sp.volume_weighted ? p.mass[j] / p.gas.rho[j] : 1.0, 0.0};
+  }
+
   // Seeded subsample of the sample without replacement (partial Fisher-Yates).
   const std::size_t ns = std::min<std::size_t>(nsam, std::size_t(std::llround(sp.fraction * double(nsam))));
   std::vector<uint32_t> perm = sample;

@@ -8,7 +8,8 @@
 // and the bin means are the final averages. (sample_radius = 0: every gas particle is in the
 // sample.) With fraction = 1 this is the all-pairs mean over the sample (test_structure_functions
 // compares the subsample estimator with it on the GADGET-4 cluster).
-// Velocities are weighted as for the spectrum (w = 1 or sqrt(rho): Delta u = w_i u_i - w_s u_s).
+// Velocities are weighted as for the spectrum (w = 1 or sqrt(rho / <rho>), <rho> the mean density of
+// the sample, so that S2 keeps velocity^2 units: Delta u = w_i u_i - w_s u_s).
 //
 // Cost: O(N_s N_sample), ~ 0.1 N_sample^2 (2000 gas in r200: 4e5 pairs). For much bigger
 // samples max_partners = M > 0 bounds it (not the paper, off by default): each s takes ALL
