@@ -228,8 +228,12 @@ void load(Ctx& c, const Options& o, const std::string& command) {
     if (!(r > 0)) throw Error("--r200 must be a positive length, got '" + o.r200 + "'");
     fo.r200 = r;
   }
-  if (!fo.centre && c.d.particles.box.any_periodic()) {
-    fo.start = an::StartMode::DensestGas;  // cosmological box: the deepest well, largest of 4 peaks
+  // A cosmological box, or an open box with gas (a zoom run): start at the deepest wells, the
+  // largest of 4 density peaks. A shrinking sphere from the whole of a zoom snapshot is pulled by
+  // its boundary shell (PartType2, ~50x heavier than the gas) and can end on a clump of it, tens of
+  // Mpc from the cluster (3 of the 16 clusters of the default sample did).
+  if (!fo.centre && (c.d.particles.box.any_periodic() || c.d.particles.n_gas() > 0)) {
+    fo.start = an::StartMode::DensestGas;
     fo.n_candidates = 4;
   }
   if (c.d.dimensionless && !fo.r200)
