@@ -83,7 +83,7 @@ SCHEMA = {
         "theta": (_num, 0.5, (0.1, 1.5), "Barnes-Hut opening angle"),
         "max_snapshots": (int, 12, (2, 1000), "most snapshots a zoom run may write to hit all epochs"),
     },
-    "physics": ([str], ["adiabatic"], None, "physics variants: adiabatic, adiabatic_std"),
+    "physics": ([str], ["adiabatic"], None, "physics variants: adiabatic, adiabatic_std, radiative, radiative_std"),
     "epochs": ([_num], [0.0, 0.12], (0.0, 20.0), "analysis redshifts (0 required)"),
     "analysis": {
         "grid": (int, 128, (8, 2048), "spectrum grid N_g (even)"),
@@ -102,6 +102,15 @@ SCHEMA = {
         "r_min": (_num, 0.01, (1e-4, 1.0), "common grid r/r200 from"),
         "r_max": (_num, 2.0, (0.01, 100.0), "common grid r/r200 to"),
     },
+    # The highly relaxed cool-core cluster of Sect. 5.2 (Figs. 13-16): AD, CR, CR STD and CR HR runs
+    # of one cluster (workflow/Snakefile "cool-core cluster"; scripts/sample_coolcore.py).
+    "coolcore": {
+        "enabled": ((bool, str), "auto", None, "true | false | auto (auto: on when physics has `radiative`)"),
+        "epochs": ([_num], [0.0], (0.0, 20.0), "redshifts of its analyses and Figs. 13-16 (each one of epochs)"),
+        "hr_factor": (_num, 2.0, (1.3, 8.0), "CR HR particle number / CR's (paper ~2); N_L^HR: nearest even lattice"),
+        "s0_max": (_num, 60.0, (1.0, 1000.0), "cool core: S0 of the radiative run at z = 0 below this, keV cm^2 (Sect. 5.1)"),
+        "methods": ([str], [], None, "filters of Fig. 15 (default: analysis.methods; paper th1, bspline-delta)"),
+    },
     "slurm": {
         "runtime_parent": (int, 120, (1, 100000), "minutes per parent run"),
         "runtime_zoom": (int, 120, (1, 100000), "minutes per zoom run"),
@@ -112,6 +121,8 @@ SCHEMA = {
 
 
 def _type_ok(v, t):
+    if t == (bool, str):  # a switch: true, false or the string "auto"
+        return isinstance(v, bool) or v == "auto"
     if t is int:
         return isinstance(v, int) and not isinstance(v, bool)
     if t is _num:
@@ -120,6 +131,8 @@ def _type_ok(v, t):
 
 
 def _tname(t):
+    if t == (bool, str):
+        return "true, false or auto"
     return "number" if t is _num else {"int": "integer", "str": "string"}.get(t.__name__, t.__name__)
 
 
@@ -211,6 +224,59 @@ def zoom_timeline(z_start, epochs, dt_nominal, max_snapshots, tol_z=2e-4):
                             f"{max_snapshots} snapshots; choose fewer or rounder epochs")
 
 
+def hr_lattice(n_lattice, factor):
+    """N_L of the CR HR zoom (Sect. 5.2: "about twice the number of particles"): the even lattice
+    (isph zoom needs an even N_L) above n_lattice whose particle ratio (N_L / n_lattice)^3 is
+    closest to `factor` in log: 12 -> 16 (2.37x), 24 -> 30 (1.95x), 74 -> 94 (2.05x) for factor 2."""
+    cands = range(n_lattice + (2 if n_lattice % 2 == 0 else 1), 4 * n_lattice + 2, 2)
+    return min(cands, key=lambda n: (abs(3 * math.log(n / n_lattice) - math.log(factor)), n))
+
+
+# The four runs of the cool-core cluster (Figs. 13-16): label -> run variant (the folder under
+# clusters/<cluster>/). `radiative_hr` is `radiative` on the HR zoom ICs (ics_hr.hdf5).
+COOLCORE_RUNS = {"AD": "adiabatic", "CR": "radiative", "CR STD": "radiative_std", "CR HR": "radiative_hr"}
+
+
+def variant_physics(variant):
+    """The physics variant of a run variant (radiative_hr -> radiative) and whether it is the HR one."""
+    if variant.endswith("_hr"):
+        return variant[:-3], True
+    return variant, False
+
+
+def _check_coolcore(c):
+    cc = c["coolcore"]
+    has_cr = "radiative" in c["physics"]
+    if cc["enabled"] == "auto":
+        cc["enabled"] = has_cr
+    elif cc["enabled"] and not has_cr:
+        raise SampleConfigError("coolcore.enabled: the cool-core cluster needs `radiative` in physics (the "
+                                "cool cores are picked by S0 of every cluster's radiative run at z = 0, "
+                                "Sect. 5.2); add it or set coolcore.enabled = false (or auto)")
+    for z in cc["epochs"]:
+        if z not in c["epochs"]:
+            raise SampleConfigError(f"coolcore.epochs: {z} is not one of epochs {c['epochs']}")
+    if len(set(cc["epochs"])) != len(cc["epochs"]):
+        raise SampleConfigError("coolcore.epochs: an epoch is listed twice")
+    cc["epochs"] = sorted(cc["epochs"], reverse=True)
+    if not cc["methods"]:
+        cc["methods"] = list(c["analysis"]["methods"])
+    for m in cc["methods"]:
+        if m not in FILTER_METHODS:
+            raise SampleConfigError(f"coolcore.methods: {m!r} is not one of {', '.join(FILTER_METHODS)}")
+    if len(set(cc["methods"])) != len(cc["methods"]):
+        raise SampleConfigError("coolcore.methods: a method is listed twice")
+    # CR HR: a new zoom of the same halo at the finer lattice; particle masses scale as
+    # (N_L / N_L^HR)^3 and with them, in the run itself, the softening (gravity.softening =
+    # mass_scaled, eps = 15 kpc (m / 6.2e8 Msun)^(1/3), Sect. 3), the smoothing lengths (fixed
+    # neighbour number) and the individual time steps (Courant / acceleration criteria). Set here
+    # and kept equal to CR's: the boundary shell (lc_factor, shell_spacing), dt_max and the
+    # snapshot timeline (every epoch a bin-0 step), theta, and the physics (star formation: N_g = 2
+    # stars per gas particle, feedback per unit stellar mass: resolution-independent).
+    cc["n_lattice_hr"] = hr_lattice(c["zoom"]["n_lattice"], cc["hr_factor"])
+    cc["runs"] = dict(COOLCORE_RUNS)
+
+
 def validate(raw):
     """Checked configuration with defaults (dict), or SampleConfigError naming the key."""
     if not isinstance(raw, dict) or not raw:
@@ -275,6 +341,7 @@ def validate(raw):
     e = c["ensemble"]
     if not e["r_min"] < e["r_max"]:
         raise SampleConfigError("ensemble.r_min: must be below ensemble.r_max")
+    _check_coolcore(c)
     s = c["sample"]
     for k in ("out_dir", "isph"):
         if not os.path.isabs(s[k]):
