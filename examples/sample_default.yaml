@@ -3,7 +3,8 @@
 # paper halves the box size from 1600 down to 200 Mpc/h) at 48^3, the 8 most massive haloes of
 # each by M200 (16 clusters: 4 RX and 4 PT by the Pi3 quartiles), 24^3 zoom lattices (paper:
 # 74^3), adiabatic and radiative ISPH (the paper's two halves; add adiabatic_std or radiative_std
-# for the standard-SPH comparison), analysis at z = 0.12 and 0 on a 64^3 spectrum grid.
+# for the standard-SPH comparison), analysis at z = 0.12 and 0 on a 64^3 spectrum grid, and the
+# cool-core cluster of Sect. 5.2 (its radiative_std run and a 30^3 radiative run, Figs. 13-16).
 # Measured cost and per-stage table: docs/BENCHMARKS.md ("The cluster sample").
 sample:
   name: default
@@ -36,3 +37,6 @@ analysis:
 dynamical_state:
   epoch: 0.0
   quantile: 0.25
+coolcore:                     # Sect. 5.2 (on: physics has radiative): CR STD and a 30^3 CR HR of one cluster
+  epochs: [0.0]
+  hr_factor: 2.0

@@ -45,6 +45,10 @@ analysis:
 dynamical_state:
   epoch: 0.0
   quantile: 0.25
+coolcore:                     # Sect. 5.2: on (physics has radiative); CR STD and CR HR (94^3) of one cluster
+  epochs: [0.0]
+  hr_factor: 2.0
+  methods: [th1, bspline-delta, tsc]   # Fig. 15: eps_d of H_th1 and H_B^Delta, dv also with H_fix (tsc)
 slurm:
   runtime_parent: 1440        # minutes (projected 105-210 CPU hours per 512^3 box: 7-13 h on 16 threads)
   runtime_zoom: 720           # minutes (projected 6-10.5 CPU hours per ISPH cluster, standard SPH 1.3x)

@@ -381,7 +381,9 @@ def main(argv):
     print(f"{c['sample']['name']}: {len(c['boxes'])} boxes, selection {c['selection']['rule']}, "
           f"physics {c['physics']}, epochs {c['epochs']}, zoom {c['zoom']['n_lattice']}^3; "
           f"zoom dt_max = {t['dt_max']:.6g} ({t['n_steps0']} bin-0 steps), snapshot interval "
-          f"{t['snapshot_interval']:.6g} in ln a; output in {c['sample']['out_dir']}")
+          f"{t['snapshot_interval']:.6g} in ln a; cool-core cluster (Sect. 5.2): "
+          + (f"on, CR HR at {c['coolcore']['n_lattice_hr']}^3" if c["coolcore"]["enabled"] else "off")
+          + f"; output in {c['sample']['out_dir']}")
     return 0
 
 

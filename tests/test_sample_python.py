@@ -10,7 +10,10 @@
     S_m above the most massive of S_m/2), and their errors;
   * eq. (39) S500 against the paper's Fig. 1 normalisation (~1963 keV cm^2 at M500 = 1e15 h^-1 Msun);
   * the configuration validator: unknown keys, wrong types, out-of-range values, refused
-    `radiative` physics, and the zoom timeline putting z = 0.12 on a bin-0 step.
+    `radiative` physics, and the zoom timeline putting z = 0.12 on a bin-0 step;
+  * the cool-core cluster (Sect. 5.2): the selection rule on synthetic classification tables (the
+    lowest Pi3 among the cool cores; none: the flagged fallback; no radiative S0: an error), the
+    selection file written and read back, the HR lattice rule, the `coolcore` keys of the validator.
 Usage: test_sample_python.py [SOURCE_DIR]
 """
 import math
@@ -24,6 +27,7 @@ import numpy as np  # noqa: E402
 from statistics import NormalDist  # noqa: E402
 
 import sample_config as sc  # noqa: E402
+import sample_coolcore as scc  # noqa: E402
 import sample_ensemble as se  # noqa: E402
 import sample_select as ss  # noqa: E402
 
@@ -183,6 +187,76 @@ k = round(t["snapshot_interval"] / t["dt_max"])
 z_hit = 50 / math.exp(k * t["dt_max"]) - 1
 check(abs(z_hit - 0.12) < 1e-3 and abs(t["n_steps0"] * t["dt_max"] - math.log(50)) < 1e-12 and abs(k * t["dt_max"] - x12) < 2e-3,
       f"zoom timeline: {t['n_steps0']} bin-0 steps of {t['dt_max']:.6f}, snapshot every {k} steps at z = {z_hit:.5f}")
+
+# ---------------------------------------------------------------- the cool-core cluster (Sect. 5.2)
+def cc_row(name, pi3_class, pi3_cr, s0):
+    return dict(cluster=name, box="A", halo=name[-1], state="-", Pi3_class=pi3_class, Pi3_cr=pi3_cr, S0_cr=s0, M200_cr=1e14)
+
+
+nan = float("nan")
+# a: the lowest Pi3 of all (-9.0) is not a cool core; among the cool cores (S0 < 60) c has the lowest Pi3_cr
+tab = [cc_row("A_h000", -9.0, -9.0, 200.0), cc_row("A_h001", -7.0, -8.5, 40.0), cc_row("A_h002", -8.0, -7.5, 59.9),
+       cc_row("A_h003", -6.0, -6.0, 10.0), cc_row("A_h004", -8.8, nan, nan)]
+best, rule, note = scc.choose(tab, 60.0)
+check(best["cluster"] == "A_h001" and rule == "cool_core" and "3 cool core(s)" in note and "1 cluster(s) without an S0" in note,
+      f"coolcore: the lowest radiative Pi3 among the cool cores ({best['cluster']}, {rule}): {note}")
+best, rule, _ = scc.choose(tab, 45.0)  # A_h002 (59.9) no longer a cool core: same pick
+check(best["cluster"] == "A_h001", "coolcore: s0_max bounds the cool cores")
+best, rule, _ = scc.choose([dict(r, Pi3_cr=-9.9) if r["cluster"] == "A_h003" else r for r in tab], 60.0)
+check(best["cluster"] == "A_h003", "coolcore: ranking by the radiative run's Pi3, not the classification's")
+# b: no cool core -> the lowest Pi3 of the classification, flagged (with the S0 range) in the note
+tab_b = [cc_row("A_h000", -7.0, -9.5, 600.0), cc_row("A_h001", -7.4, -6.0, 250.0), cc_row("A_h002", -6.0, -6.0, 80.0)]
+best, rule, note = scc.choose(tab_b, 60.0)
+check(best["cluster"] == "A_h001" and rule == "fallback" and note.startswith("FALLBACK: no cool core") and "80" in note and "600" in note,
+      f"coolcore: no cool core -> fallback to the lowest classification Pi3 ({best['cluster']}): {note}")
+# c: no radiative S0 at all (no radiative variant) -> an error naming it; empty table -> error
+raises(lambda: scc.choose([cc_row("A_h000", -7.0, nan, nan), cc_row("A_h001", -8.0, nan, nan)]), scc.CoolCoreError,
+       "no cluster has an S0 of its `radiative` run", "coolcore: no radiative S0 is an error")
+raises(lambda: scc.choose([]), scc.CoolCoreError, "no clusters", "coolcore: empty table is an error")
+# the selection file round trip (the Snakefile's coolcore_cluster() reads it back)
+import tempfile  # noqa: E402
+
+cfg_cc = sc.validate(dict(base, physics=["adiabatic", "radiative"]))
+with tempfile.TemporaryDirectory() as td:
+    best, rule, note = scc.choose(tab_b, 60.0)
+    path = os.path.join(td, "selection.csv")
+    scc.write_atomic(path, scc.selection_csv(cfg_cc, tab_b, best, rule, note))
+    back = scc.read_choice(path)
+    rows_back, _ = scc.read_table(path)
+    check(back["cluster"] == "A_h001" and back["rule"] == "fallback" and back["note"] == note and len(rows_back) == 3
+          and [r["cool_core"] for r in rows_back] == ["0", "0", "0"] and float(back["S0_radiative"]) == 250.0,
+          "coolcore: selection.csv written and read back (chosen row, rule, note, every cluster's S0)")
+check(abs(scc.value_at([0.0114, 0.015, 0.02], [1.0, 2.0, 3.0], 0.01) - 1.0) < 1e-12
+      and math.isnan(scc.value_at([0.02, 0.03], [1.0, 2.0], 0.01))
+      and abs(scc.value_at([0.01, 0.1], [1.0, 3.0], math.sqrt(0.001)) - 2.0) < 1e-12,
+      "coolcore: value_at interpolates in ln r, takes the end value within 1.5x, NaN beyond")
+# HR lattice: the even N_L whose particle ratio is nearest hr_factor (isph zoom needs an even lattice)
+check([sc.hr_lattice(n, 2.0) for n in (12, 24, 74)] == [16, 30, 94] and sc.hr_lattice(24, 8.0) == 48
+      and all(sc.hr_lattice(n, 2.0) % 2 == 0 and sc.hr_lattice(n, 2.0) > n for n in range(4, 80)),
+      "coolcore: HR lattice 12 -> 16, 24 -> 30, 74 -> 94 (factor 2), 24 -> 48 (factor 8), even and finer")
+# validator: auto follows the radiative variant; true without it is refused; bad keys / ranges
+check(cfg_cc["coolcore"]["enabled"] is True and cfg_cc["coolcore"]["n_lattice_hr"] == 16
+      and cfg_cc["coolcore"]["methods"] == ["th1", "tsc"] and cfg_cc["coolcore"]["epochs"] == [0.0],
+      "validator: coolcore auto -> on with `radiative`, N_L^HR = 16 for 12^3, methods from analysis.methods")
+check(sc.validate(base)["coolcore"]["enabled"] is False, "validator: coolcore auto -> off without `radiative`")
+check(sc.validate(dict(base, physics=["adiabatic", "radiative"], coolcore={"enabled": False}))["coolcore"]["enabled"] is False,
+      "validator: coolcore.enabled = false switches the stage off")
+raises(lambda: sc.validate(dict(base, coolcore={"enabled": True})), sc.SampleConfigError,
+       "coolcore.enabled: the cool-core cluster needs `radiative` in physics", "validator: coolcore without radiative refused")
+raises(lambda: sc.validate(dict(base, physics=["radiative"], coolcore={"hr_factr": 2.0})), sc.SampleConfigError,
+       "coolcore.hr_factr: unknown key", "validator: unknown coolcore key")
+raises(lambda: sc.validate(dict(base, physics=["radiative"], coolcore={"hr_factor": 1.0})), sc.SampleConfigError,
+       "coolcore.hr_factor: 1.0 out of range", "validator: hr_factor below range")
+raises(lambda: sc.validate(dict(base, physics=["radiative"], coolcore={"hr_factor": 20})), sc.SampleConfigError,
+       "coolcore.hr_factor: 20 out of range", "validator: hr_factor above range")
+raises(lambda: sc.validate(dict(base, physics=["radiative"], coolcore={"enabled": "yes"})), sc.SampleConfigError,
+       "coolcore.enabled: must be of type true, false or auto", "validator: coolcore.enabled not a switch")
+raises(lambda: sc.validate(dict(base, physics=["radiative"], coolcore={"epochs": [0.5]})), sc.SampleConfigError,
+       "coolcore.epochs: 0.5 is not one of epochs", "validator: coolcore epoch not a sample epoch")
+raises(lambda: sc.validate(dict(base, physics=["radiative"], coolcore={"methods": ["th9"]})), sc.SampleConfigError,
+       "coolcore.methods: 'th9'", "validator: bad coolcore method")
+check(sc.validate(dict(base, physics=["radiative"], analysis={"methods": ["th1", "bspline-delta"]}))["coolcore"]["methods"]
+      == ["th1", "bspline-delta"], "validator: coolcore.methods default to analysis.methods")
 
 print(f"test_sample_python: {fails} failure(s)")
 sys.exit(1 if fails else 0)

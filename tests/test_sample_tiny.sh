@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The tiny cluster sample end to end through the Snakemake workflow (issue 11), as `make
 # sample-tiny` runs it (scripts/run_sample.sh examples/sample_tiny.yaml): two 16^3 parent boxes,
-# 3 clusters each, 12^3 zooms, adiabatic, analysis at z = 0.12 and 0, ensemble, figures.
-#   A  one uninterrupted run;
+# 3 clusters each, 12^3 zooms, analysis at z = 0.12 and 0, ensemble, figures, the cool-core stage.
+#   A  one uninterrupted run of its adiabatic half (physics = [adiabatic]: the cool-core stage off);
 #   C  (tests/test_sample_hardkill.sh) a copy of A with one zoom run removed, SIGKILLed with its
 #      isph child in the middle of that run: no half-written snapshot is taken as finished, and
 #      after --unlock the rerun redoes only that run and gives A's ensemble.csv;
@@ -11,10 +11,15 @@
 #      again: it must finish, not redo the zoom runs that had finished (their snapshots keep
 #      their mtimes; the rerun's log has only the missing zoom runs), and give an ensemble.csv
 #      and classification.csv identical to A's;
+#   D  examples/sample_tiny.yaml as it is (adiabatic + radiative, coolcore auto = on) on a copy of
+#      A: the adiabatic runs are reused (not redone), the radiative runs, the cool-core checkpoint
+#      and its CR STD and 16^3 CR HR runs of the chosen cluster run; the four analyses, Figs. 13-16,
+#      coolcore/selection.csv (consistent with every cluster's S0 and Pi3, the fallback flagged),
+#      the Sect. 5.2 rows of results.md (recomputed here from the CSVs), and a rerun that does nothing;
 #   the Slurm profile: snakemake -n --profile workflow/profiles/slurm on the paper's configuration;
 #   bad configurations (unknown key, unknown physics, out of range) stop with exit 2 naming the key.
-# One thread per job (threads_per_job = 1), so the runs are deterministic. ~2 min on an idle
-# 2-core machine (two full tiny samples).
+# One thread per job (threads_per_job = 1), so the runs are deterministic. ~4 min on an idle
+# 2-core machine (two adiabatic tiny samples, the radiative half and the cool-core stage).
 # Usage: test_sample_tiny.sh ISPH_BINARY WORK_DIR [SOURCE_DIR]
 set -u
 ISPH=$(realpath "$1")
@@ -33,8 +38,9 @@ if sys.argv[5]:
 yaml.safe_dump(c, open(sys.argv[4], "w"))
 PYEOF
 }
-config "$W/a" "$W/a.yaml"
-config "$W/b" "$W/b.yaml"
+config "$W/a" "$W/a.yaml" 'c["physics"] = ["adiabatic"]'
+config "$W/b" "$W/b.yaml" 'c["physics"] = ["adiabatic"]'
+config "$W/d" "$W/d.yaml"
 
 t0=$SECONDS
 if "$SRC/scripts/run_sample.sh" "$W/a.yaml" 2 > "$W/a.log" 2>&1; then pass "run A, uninterrupted ($((SECONDS - t0)) s)"
@@ -99,6 +105,95 @@ for f in ensemble.csv classification.csv; do
   else fail "ensemble/$f differs between A and B"; diff "$W/a/ensemble/$f" "$W/b/ensemble/$f" | head -5; fi
 done
 grep -q "RX" "$W/a/ensemble/classification.csv" && grep -q "PT" "$W/a/ensemble/classification.csv" && pass "RX and PT subsamples" || fail "classification"
+
+# ---------------- D: the whole tiny sample (radiative half + cool-core stage) on a copy of A
+cp -a "$W/a" "$W/d"
+rm -rf "$W/d/.snakemake/locks" "$W/d/.snakemake/incomplete"
+declare -A ad_before
+for f in "$W"/d/clusters/*/adiabatic/snap_z0.00.hdf5; do ad_before[$f]=$(stat -c '%.9Y' "$f"); done
+t0=$SECONDS
+if "$SRC/scripts/run_sample.sh" "$W/d.yaml" 2 > "$W/d.log" 2>&1; then pass "run D: radiative half and the cool-core stage ($((SECONDS - t0)) s)"
+else fail "run D (exit $?)"; tail -30 "$W/d.log"; fi
+same=0
+for f in "${!ad_before[@]}"; do [ "$(stat -c '%.9Y' "$f")" = "${ad_before[$f]}" ] && same=$((same + 1)); done
+n_zr=$(grep -c "^rule zoom_run:" "$W/d.log"); n_ccr=$(grep -c "^rule coolcore_run:" "$W/d.log")
+n_rad=$(awk '/^rule zoom_run:/{f=1} f&&/wildcards:/{print; f=0} /^$/{f=0}' "$W/d.log" | grep -c "phys=radiative$")
+if [ $same -eq ${#ad_before[@]} ] && [ "$n_zr" -eq 6 ] && [ "$n_rad" -eq 6 ] && [ "$n_ccr" -eq 2 ]; then
+  pass "run D reuses the $same adiabatic runs (mtimes kept); ran 6 radiative zoom runs and 2 cool-core runs (CR STD, CR HR)"
+else fail "run D: $same of ${#ad_before[@]} adiabatic snapshots kept, $n_zr zoom runs ($n_rad radiative), $n_ccr cool-core runs (expected 6, 6, 2)"; fi
+CL=$($PY -c "import sys; sys.path.insert(0, '$SRC/scripts'); import sample_coolcore as s; print(s.read_choice('$W/d/coolcore/selection.csv')['cluster'])" 2>/dev/null)
+missing=""
+for f in coolcore/selection.csv coolcore/results.md coolcore/coolcore.csv results.md \
+         coolcore/figures/fig13_enstrophy_structure_z0.00.png coolcore/figures/fig14_solenoidal_spectra_z0.00.png \
+         coolcore/figures/fig15_eps_dv_z0.00.png coolcore/figures/fig16_timescales_z0.00.png; do
+  [ -s "$W/d/$f" ] || missing="$missing $f"
+done
+for v in adiabatic radiative radiative_std radiative_hr; do
+  for f in ana_z0.00/profiles.csv ana_z0.00/spectrum_v.csv ana_z0.00/structure_v.csv cc_z0.00/profiles_tsc.csv cc_z0.00/structure_v_volume.csv; do
+    [ -s "$W/d/clusters/$CL/$v/$f" ] || missing="$missing clusters/$CL/$v/$f"
+  done
+done
+[ -n "$CL" ] && [ -z "$missing" ] && pass "cool-core cluster $CL: the four runs' analyses, Figs. 13-16, selection, results" \
+  || fail "cool-core outputs missing:$missing (cluster '$CL')"
+# the choice follows the rule from every cluster's radiative S0 / Pi3 (frame.csv, power_ratios.csv), the
+# HR zoom has ~2x the gas particles, and the Sect. 5.2 rows of results.md are the CSVs' numbers
+if $PY - "$W/d" "$SRC" <<'PYEOF'; then pass "cool-core selection, HR particle ratio and the results.md rows check out"; else fail "cool-core selection / HR / results.md rows"; fi
+import math, os, sys, h5py
+import numpy as np
+d, src = sys.argv[1], sys.argv[2]
+sys.path.insert(0, os.path.join(src, "scripts"))
+import sample_coolcore as scc
+from figures import read_csv
+rows, comments = scc.read_table(f"{d}/coolcore/selection.csv")
+ch = scc.read_choice(f"{d}/coolcore/selection.csv")
+cls, _ = scc.read_table(f"{d}/ensemble/classification.csv")
+assert sorted(r["cluster"] for r in rows) == sorted(r["cluster"] for r in cls), "selection covers the sample"
+ok = True
+for r in rows:
+    fr, _, _ = read_csv(f"{d}/clusters/{r['cluster']}/radiative/ana_z0.00/frame.csv")
+    pr, _, _ = read_csv(f"{d}/clusters/{r['cluster']}/radiative/ana_z0.00/power_ratios.csv")
+    ok &= abs(float(r["S0_radiative"]) - fr["S0"][0]) <= 1e-8 * abs(fr["S0"][0])
+    ok &= abs(float(r["Pi3_radiative"]) - pr["Pi3"][pr["los"] == 3][0]) < 1e-8
+assert ok, "S0 / Pi3 in selection.csv are the analyses' values"
+cc = [r for r in rows if float(r["S0_radiative"]) < 60]
+want = min(cc, key=lambda r: float(r["Pi3_radiative"])) if cc else min(rows, key=lambda r: float(r["Pi3_class"]))
+assert ch["cluster"] == want["cluster"] and ch["rule"] == ("cool_core" if cc else "fallback"), (ch, want)
+res = open(f"{d}/results.md").read()
+assert ("FALLBACK: no cool core" in res) == (not cc), "the fallback is written into results.md"
+assert res.index("# Results of the sample") < res.index("## The cool-core cluster"), "results.md = ensemble + cool-core"
+print(f"  {ch['cluster']}: {ch['rule']}; S0 = " + ", ".join(f"{float(r['S0_radiative']):.3g}" for r in rows))
+n = [h5py.File(f"{d}/clusters/{ch['cluster']}/{f}", "r")["Header"].attrs["NumPart_Total"][0] for f in ("ics.hdf5", "ics_hr.hdf5")]
+assert 1.8 < n[1] / n[0] < 3.0, f"HR gas particles {n}"
+print(f"  gas particles CR {n[0]}, CR HR {n[1]} ({n[1] / n[0]:.2f}x)")
+table = {l.split(" | ")[0].lstrip("| "): l.split(" | ") for l in res.splitlines() if l.startswith("| ")}
+def ours(prefix):
+    k = [t for t in table if t.startswith(prefix)]
+    assert len(k) == 1, (prefix, k)
+    return table[k[0]][2]
+def prof(v, col):
+    p, _, _ = read_csv(f"{d}/clusters/{ch['cluster']}/{v}/ana_z0.00/profiles.csv")
+    return p["r"], p[col]
+for lab, v, x0 in (("eps^HR / eps^CR at 0.01", "radiative_hr", 0.01), ("eps^HR / eps^CR at 0.1 ", "radiative_hr", 0.1),
+                   ("eps^STD / eps^CR at 0.01", "radiative_std", 0.01)):
+    want = scc.value_at(*prof(v, "enstrophy"), x0) / scc.value_at(*prof("radiative", "enstrophy"), x0)
+    got = ours("enstrophy " + lab)
+    assert np.isfinite(want) and got == f"{want:.3g}", (lab, got, want)  # results.md: 3 significant digits
+    print(f"  enstrophy {lab.strip()} r200: {got}")
+s, _, _ = read_csv(f"{d}/clusters/{ch['cluster']}/radiative/ana_z0.00/spectrum_v.csv")
+want = np.mean(s["Psi"][s["k_r"] >= 10])
+assert ours("Psi(k~ >= 10) of v, CR,") == f"{want:.3g}", (ours("Psi(k~ >= 10) of v, CR,"), want)
+r, fr = prof("radiative", "Fr")
+got = ours("max Fr (local alpha_S) inside 0.1 r200")
+m = (r <= 0.1) & np.isfinite(fr)
+assert (got.startswith("nan") and not m.any()) or got == f"{fr[m].max():.3g}", (got, fr[m].max())
+print(f"  Psi(k~ >= 10) of CR {want:.3g}, max Fr inside 0.1 r200 {got}")
+PYEOF
+t0=$SECONDS
+"$SRC/scripts/run_sample.sh" "$W/d.yaml" 2 > "$W/d2.log" 2>&1
+rc=$?
+if [ $rc -eq 0 ] && grep -q "Nothing to be done" "$W/d2.log" && ! grep -q "^rule \|^localrule \|^checkpoint " "$W/d2.log"; then
+  pass "run D again: nothing redone ($((SECONDS - t0)) s)"
+else fail "run D again (exit $rc) ran jobs: $(grep '^rule \|^localrule \|^checkpoint ' "$W/d2.log" | sort | uniq -c | tr '\n' ' ')"; fi
 
 # ---------------- the Slurm profile: dry run of the paper's sample
 mkdir -p "$W/dry"
