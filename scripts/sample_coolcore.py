@@ -418,7 +418,7 @@ def report(cfg, sel_path, clusters_dir, out):
     n, nh = cfg["zoom"]["n_lattice"], cc["n_lattice_hr"]
     lines = ["", f"## The cool-core cluster (Sect. 5.2, Figs. 13-16): `{cl}`", "",
              f"Selection (`coolcore/selection.csv`): **{ch['rule']}** -- {ch['note']}. "
-             f"Chosen: `{cl}` ({ch['state']} in the classification), Pi3(r500) of the radiative run "
+             f"Chosen: `{cl}` ({ch['state']} in the classification, Pi3 {float(ch['Pi3_class']):.3g}), Pi3(r500) of the radiative run "
              f"{float(ch['Pi3_' + CR_VARIANT]):.3g}, S0 {float(ch['S0_' + CR_VARIANT]):.3g} keV cm^2, M200 "
              f"{float(ch['M200_' + CR_VARIANT]) * cfg['cosmology']['hubble']:.3g} h^-1 Msun (paper: cl = 133, "
              f"Pi3 = -9.4, M200 = 1.04e14 h^-1 Msun, a cool core of a ~200-cluster sample).", "",

@@ -153,7 +153,7 @@ add_test(NAME test_radiative_zoom_check
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_radiative_zoom_check.py ${PROJECT_SOURCE_DIR})
 add_test(NAME test_sample_tiny
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sample_tiny.sh $<TARGET_FILE:isph> ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(test_sample_tiny PROPERTIES TIMEOUT 1800 RUN_SERIAL TRUE)  # 161 CPU s; 257 s wall at load 5
+set_tests_properties(test_sample_tiny PROPERTIES TIMEOUT 1800 RUN_SERIAL TRUE)  # 222 CPU s, 231 s wall at load ~3 (118 CPU s before the cool-core run D)
 
 # Every test added with add_test above gets the same environment.
 get_property(isph_plain_tests DIRECTORY PROPERTY TESTS)
