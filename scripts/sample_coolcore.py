@@ -203,16 +203,13 @@ def read_run(cfg, ana, cc):
     for m in cfg["coolcore"]["methods"]:
         q[f"eps_d_{m}"] = (prof[m]["r"], prof[m]["eps_d"])
         q[f"dv_{m}"] = (prof[m]["r"], prof[m]["dv"])
-    # Density-weighted structure functions (Delta u = sqrt(rho_i) u_i - sqrt(rho_s) u_s) carry a
-    # density: divided here by 200 f_b rho_c (the mean gas density inside r200 at f_gas = f_b) to
-    # share Fig. 13's axis with the unweighted ones.
-    co = cfg["cosmology"]
-    rho_gas200 = 200.0 * co["omega_b"] / co["omega_m"] * _prov_num(prov, "rho_c")
+    # Both weightings are in velocity^2 (`isph analyze` weights by sqrt(rho / <rho>), <rho> over
+    # the gas within r200), so one sigma200^2 puts them on Fig. 13's axis.
     for tag, f in ((a["weight"], os.path.join(ana, "structure_v.csv")),
                    (w2, os.path.join(cc, f"structure_v_{w2}.csv"))):
         c, _, sp = read_csv(f)
         ok = c["n_pairs"] > 0
-        s2 = _prov_num(sp, "sigma200") ** 2 * (rho_gas200 if tag == "density" else 1.0)
+        s2 = _prov_num(sp, "sigma200") ** 2
         q[f"S2_par_{tag}"] = (c["r_r200"][ok], c["S2_par"][ok] / s2)
         q[f"S2_perp_{tag}"] = (c["r_r200"][ok], c["S2_perp"][ok] / s2)
     for tag, f in (("v", "spectrum_v.csv"), ("dv", f"spectrum_dv_{m0}.csv")):
@@ -271,7 +268,7 @@ def figures(cfg, runs, cl, tag, out):
         if lab in ("AD", "CR"):
             _line(axs[1], q[f"S2_perp_{w2}"], COL[lab], f"S2_perp {lab} ({w2})", lw=0.8)
     axs[0].set_ylabel("enstrophy [(sigma200 / r200)^2]")
-    axs[1].set_ylabel("S2 / sigma200^2 (density-weighted: / (sigma200^2 200 f_b rho_c))")
+    axs[1].set_ylabel("S2 / sigma200^2")
     for ax in axs:
         ax.set_xlabel("r / r200")
         ax.set_title(f"Fig. 13: {title}")
