@@ -43,8 +43,8 @@ double Simulation::comoving_divergence(double div_v, int64_t ti) const {
   if (!cosmo_) return div_v;  // a = 1, H = 0
   const double t = static_cast<double>(ti);
   const double a = memoised(t, t, -1.0, [&] { return a_at(t); });
-  const double h3 = memoised(t, t, -2.0, [&] { return 3.0 * hubble_at(a); });
-  return a * a * (div_v - h3);
+  const double H = memoised(t, t, -2.0, [&] { return hubble_at(a); });
+  return a * a * (div_v - 3.0 * H);
 }
 
 double Simulation::time_integral(double ti0, double ti1, double power) const {

@@ -72,6 +72,7 @@ void Simulation::predict_gas(std::span<const uint32_t> idx) {
   const double gamma = hp_.gamma, tnow = static_cast<double>(ti_current_);
   const double cfac = eos::IdealGas{gamma}.sound_speed_factor(a_at(tnow));
   const bool continuity = hp_.continuity_density();
+  const double lmax = std::log(hp_.continuity_max_ratio);
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(idx.size());
   // idx holds no duplicates (each particle is written by one thread only).
 #pragma omp parallel for schedule(static)
@@ -91,8 +92,20 @@ void Simulation::predict_gas(std::span<const uint32_t> idx) {
     // d ln rho_c/dt = -div_x(dx/dt), see drift_to_next), from the last prediction to now.
     // hydro.isph_momentum = "continuity": rho is the continuity equation's, at the rate of the
     // drift velocities (start_continuity_steps).
-    const double div = continuity ? g.div_drift[i] : comoving_divergence(g.div_v[i], p_.ti_begin[i]);
-    g.rho[i] *= std::exp(-div * drift_factor(static_cast<double>(ti_pred_[i]), tnow));
+    if (continuity) {
+      // The continuity density at the drift velocities' rate D_0 of the step's start, its change
+      // since then capped at the safeguard's factor (hydro.continuity_max_ratio): an inactive
+      // particle whose D_0 is far beyond its step's resolution (gas just heated by a supernova)
+      // would otherwise reach densities orders of magnitude off, and its volume m/rho would swamp
+      // every neighbour's sums (a radiative zoom of the default sample blew up so).
+      const double tb = static_cast<double>(p_.ti_begin[i]);
+      const double e0 = std::clamp(-g.div_drift[i] * drift_factor(tb, static_cast<double>(ti_pred_[i])), -lmax, lmax);
+      const double e1 = std::clamp(-g.div_drift[i] * drift_factor(tb, tnow), -lmax, lmax);
+      g.rho[i] *= std::exp(e1 - e0);
+    } else {
+      const double div = comoving_divergence(g.div_v[i], p_.ti_begin[i]);
+      g.rho[i] *= std::exp(-div * drift_factor(static_cast<double>(ti_pred_[i]), tnow));
+    }
     g.pressure[i] = g.entropy_pred[i] * std::pow(g.rho[i], gamma);
     g.sound_speed[i] = cfac * std::sqrt(gamma * g.pressure[i] / g.rho[i]);
     ti_pred_[i] = ti_current_;
@@ -124,7 +137,10 @@ void Simulation::complete_continuity_density(std::span<const uint32_t> active_ga
     // positions), it is put back at that factor at fixed u = A rho^(gamma-1)/(gamma-1), so the
     // energy is untouched and only that particle's A changes.
     const double lr = std::log(g.rho[i] / rho_sum_[i]);
-    if (std::abs(lr) > lmax) {
+    if (!std::isfinite(lr)) {  // a non-finite rate (never seen since the prediction's cap): rho_sum, A kept
+      g.rho[i] = rho_sum_[i];
+      ++resets;
+    } else if (std::abs(lr) > lmax) {
       const double d = std::copysign(lmax, lr) - lr;  // the change of ln rho
       const double fa = std::exp(-(gamma - 1.0) * d);
       g.rho[i] *= std::exp(d);
