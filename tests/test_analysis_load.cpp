@@ -448,6 +448,39 @@ TEST(ClusterFrame, NfwHalo) {
   EXPECT_DOUBLE_EQ(g.centre.x, centre.x);
 }
 
+TEST(ClusterFrame, ZoomBoundaryDoesNotPullTheCentre) {
+  // A zoom snapshot: the high-resolution NFW halo plus a compact clump of boundary particles
+  // (PartType2, 50x heavier, 3x the halo's mass) 5 Mpc away. The shrinking spheres of an open box
+  // run over the high-resolution particles only, so the frame is the halo's; with the boundary
+  // counted (as before session 8) the spheres ended on the clump.
+  const double M200 = 1e15, c = 5;
+  const Vec3 centre{3000, 4200, 5500};
+  double r200 = 0;
+  const Dataset hi = nfw_dataset(M200, c, centre, 100000, &r200);
+  const Particles& H = hi.particles;
+  const std::size_t ng = H.n_gas(), nd = H.count_of(1), nb = 12000;
+  Dataset d = hi;
+  d.particles.resize({ng, nd, nb, 0, 0, 0});
+  for (std::size_t i = 0; i < ng + nd; ++i) {
+    d.particles.x[i] = H.x[i], d.particles.y[i] = H.y[i], d.particles.z[i] = H.z[i];
+    d.particles.mass[i] = H.mass[i];
+    d.particles.vx[i] = H.vx[i];
+  }
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> N01(0, 1);
+  const double mb = 3 * M200 / double(nb);
+  for (std::size_t k = 0; k < nb; ++k) {
+    const std::size_t i = ng + nd + k;
+    d.particles.x[i] = 8000 + 100 * N01(rng), d.particles.y[i] = 8000 + 100 * N01(rng), d.particles.z[i] = 8000 + 100 * N01(rng);
+    d.particles.mass[i] = mb;
+  }
+  ASSERT_FALSE(d.particles.box.any_periodic());
+  const ClusterFrame f = find_cluster_frame(d);
+  std::printf("zoom with a boundary clump: centre offset %.2f kpc, r200 %.1f (true %.1f)\n", norm(f.centre - centre), f.r200, r200);
+  EXPECT_LT(norm(f.centre - centre), 0.05 * r200 / c);
+  EXPECT_NEAR(f.r200 / r200, 1.0, 0.03);
+}
+
 TEST(ClusterFrame, Errors) {
   // Uniform box at 0.3 rho_c: r200 not found.
   Dataset d;

@@ -94,8 +94,15 @@ Vec3 locate_centre(const Dataset& d, const FrameOptions& o, const Vec3* seed, in
     const auto it = std::min_element(p.potential.begin(), p.potential.end());
     return p.pos(static_cast<std::size_t>(it - p.potential.begin()));
   }
-  std::vector<uint32_t> all(p.size());
-  std::iota(all.begin(), all.end(), 0u);
+  // The candidates: every particle, except in an open box the zoom boundary (PartType2, 3): tens
+  // of times heavier than the high-resolution particles, it would pull the spheres onto a clump
+  // of its own (3 of the 16 clusters of the default sample ended tens of Mpc from the cluster).
+  std::vector<uint32_t> all;
+  all.reserve(p.size());
+  const bool skip = !p.box.any_periodic() && p.count_of(2) + p.count_of(3) < p.size();
+  const std::size_t b0 = p.offset(2), b1 = p.offset(3) + p.count_of(3);  // types 2, 3 are contiguous
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!(skip && i >= b0 && i < b1)) all.push_back(static_cast<uint32_t>(i));
   Vec3 c0;
   double r0 = 0;
   if (seed) {  // DensestGas start
@@ -119,14 +126,18 @@ Vec3 locate_centre(const Dataset& d, const FrameOptions& o, const Vec3* seed, in
     } else {
       double mt = 0;
       Vec3 acc{0, 0, 0};
-      for (std::size_t i = 0; i < p.size(); ++i) {
+      for (uint32_t i : all) {
         mt += p.mass[i];
         acc += p.mass[i] * p.pos(i);
       }
       c0 = acc * (1.0 / mt);
     }
-    const auto r2 = dist2_all(p, c0);
-    r0 = std::sqrt(*std::max_element(r2.begin(), r2.end())) * (1 + 1e-9) + 1e-300;
+    double r2max = 0;
+    for (uint32_t i : all) {
+      const Vec3 dd = p.box.separation(p.pos(i), c0);
+      r2max = std::max(r2max, dot(dd, dd));
+    }
+    r0 = std::sqrt(r2max) * (1 + 1e-9) + 1e-300;
   }
   if (!(r0 > 0)) throw Error(d.path + ": cluster centre: start radius must be > 0");
   const Shrunk s = shrink_spheres(p, c0, r0, std::move(all), o, d.path);
@@ -328,8 +339,22 @@ ClusterFrame find_cluster_frame(const Dataset& d, const FrameOptions& o) {
         if (c == 0 && o.n_candidates <= 1) throw;
         cf.m200 = -1;
       }
+      // A zoom's boundary particles (PartType2, 3) are tens of times heavier than the gas: a
+      // density peak among them has a large "M200" but is not a resolved halo. Candidates with
+      // more than 10% of M200 in boundary particles within r200 are not chosen.
+      if (cf.m200 > 0 && o.n_candidates > 1) {
+        double mb = 0;
+        for (int t : {2, 3}) {
+          const std::size_t o0 = p.offset(t), n0 = p.count_of(t);
+          for (std::size_t i = o0; i < o0 + n0; ++i) {
+            const Vec3 dd = p.box.separation(p.pos(i), cf.centre);
+            if (dot(dd, dd) < cf.r200 * cf.r200) mb += p.mass[i];
+          }
+        }
+        if (mb > 0.1 * cf.m200) cf.m200 = -cf.m200;  // negative: excluded from the choice below
+      }
       // Exclude gas within this candidate's r200 (or its start neighbourhood) from further seeds.
-      const double rx = cf.m200 > 0 ? cf.r200 : 0.0;
+      const double rx = cf.m200 != 0 && std::isfinite(cf.r200) && cf.r200 > 0 ? cf.r200 : 0.0;
       for (std::size_t i = 0; i < p.n_gas(); ++i) {
         const Vec3 dd = p.box.separation(p.pos(i), rx > 0 ? cf.centre : seed);
         if (i == s || (rx > 0 && dot(dd, dd) < rx * rx)) excluded[i] = 1;
@@ -337,7 +362,8 @@ ClusterFrame find_cluster_frame(const Dataset& d, const FrameOptions& o) {
       if (cf.m200 > 0 && (!best || cf.m200 > best->m200)) best = cf;
     }
     if (!best)
-      throw Error(d.path + ": r200 not found about any of the densest gas particles; give the centre and r200 explicitly (--r200)");
+      throw Error(d.path + ": r200 not found about any of the densest gas particles (or each candidate had more than 10% of "
+                           "its M200 in zoom boundary particles); give the centre and r200 explicitly (--center, --r200)");
     return *best;
   }
   f.centre = locate_centre(d, o, nullptr, &f.iterations);

@@ -228,11 +228,9 @@ void load(Ctx& c, const Options& o, const std::string& command) {
     if (!(r > 0)) throw Error("--r200 must be a positive length, got '" + o.r200 + "'");
     fo.r200 = r;
   }
-  // A cosmological box, or an open box with gas (a zoom run): start at the deepest wells, the
-  // largest of 4 density peaks. A shrinking sphere from the whole of a zoom snapshot is pulled by
-  // its boundary shell (PartType2, ~50x heavier than the gas) and can end on a clump of it, tens of
-  // Mpc from the cluster (3 of the 16 clusters of the default sample did).
-  if (!fo.centre && (c.d.particles.box.any_periodic() || c.d.particles.n_gas() > 0)) {
+  // A cosmological box: start at the deepest wells, the largest of 4 density peaks. (An open box,
+  // e.g. a zoom run: shrinking spheres over the high-resolution particles, cluster.cpp.)
+  if (!fo.centre && c.d.particles.box.any_periodic()) {
     fo.start = an::StartMode::DensestGas;
     fo.n_candidates = 4;
   }
@@ -642,7 +640,8 @@ void write_shocks(Ctx& c, const std::string& out, const std::string& hist_csv = 
   for (std::size_t i = 0; i < n; ++i) {
     const double M = s.mask.mach[i];
     if (!(M > 1)) continue;
-    const int b = std::min(nb - 1, int(std::log10(M) / 2.0 * nb));
+    const double lb = std::log10(M) / 2.0 * nb;  // (M = inf, a cold upstream: the last bin)
+    const int b = lb >= nb - 1 ? nb - 1 : int(lb);
     cnt[b] += 1;
     rs[b].push_back(rr[i]);
   }
