@@ -24,6 +24,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from figures import read_csv  # noqa: E402  (the one reader of our CSV format)
+from sample_ensemble import write_atomic  # noqa: E402
 
 CR_VARIANT = "radiative"
 COL = {"AD": "C0", "CR": "C3", "CR STD": "C2", "CR HR": "m"}  # the colours of Fig. 13's caption
@@ -141,13 +142,6 @@ def read_choice(path):
     return dict(chosen[0], rule=meta["rule"], note=meta.get("note", ""))
 
 
-def write_atomic(path, text):
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
-
-
 # ---------------------------------------------------------------- the four runs
 def value_at(x, y, x0):
     """y at x0, linear in ln x over the finite points; beyond them the end value if that end lies
@@ -246,6 +240,17 @@ def _finish(fig, axs, path, linear=()):
     os.replace(tmp, path)
 
 
+def _save(fig, axs, xlabel, fig_title, path, made, linear=()):
+    """Labels and titles the panels, writes the figure (atomically) and records its path."""
+    for ax in np.ravel(axs):
+        ax.set_xlabel(xlabel)
+        ax.set_title(fig_title)
+    _finish(fig, axs, path, linear)
+    import matplotlib.pyplot as plt
+    plt.close(fig)
+    made.append(path)
+
+
 def figures(cfg, runs, cl, tag, out):
     import matplotlib
 
@@ -269,13 +274,7 @@ def figures(cfg, runs, cl, tag, out):
             _line(axs[1], q[f"S2_perp_{w2}"], COL[lab], f"S2_perp {lab} ({w2})", lw=0.8)
     axs[0].set_ylabel("enstrophy [(sigma200 / r200)^2]")
     axs[1].set_ylabel("S2 / sigma200^2")
-    for ax in axs:
-        ax.set_xlabel("r / r200")
-        ax.set_title(f"Fig. 13: {title}")
-    p = os.path.join(out, f"fig13_enstrophy_structure_{tag}.png")
-    _finish(fig, axs, p)
-    plt.close(fig)
-    made.append(p)
+    _save(fig, axs, "r / r200", f"Fig. 13: {title}", os.path.join(out, f"fig13_enstrophy_structure_{tag}.png"), made)
 
     # Fig. 14: solenoidal spectra E_s(k~) of v (the sample's weighting) and Psi = E_c / (E_c + E_s).
     fig, axs = plt.subplots(1, 2, figsize=(10, 4.2))
@@ -285,13 +284,8 @@ def figures(cfg, runs, cl, tag, out):
     axs[1].axhline(0.1, color="k", lw=0.6, ls=":")
     axs[0].set_ylabel(f"E_s(k~), {w}-weighted (eq. 25)")
     axs[1].set_ylabel("Psi = E_c / (E_c + E_s)")
-    for ax in axs:
-        ax.set_xlabel("k~ = k L_sp / 2 pi")
-        ax.set_title(f"Fig. 14: {title}")
-    p = os.path.join(out, f"fig14_solenoidal_spectra_{tag}.png")
-    _finish(fig, axs, p, linear=(axs[1],))
-    plt.close(fig)
-    made.append(p)
+    _save(fig, axs, "k~ = k L_sp / 2 pi", f"Fig. 14: {title}", os.path.join(out, f"fig14_solenoidal_spectra_{tag}.png"),
+          made, linear=(axs[1],))
 
     # Fig. 15: eps_d = dv^3 / l and dv per filter (line style) and run (colour).
     fig, axs = plt.subplots(1, 2, figsize=(10, 4.2))
@@ -302,13 +296,7 @@ def figures(cfg, runs, cl, tag, out):
     axs[1].plot([HITOMI[0]], [HITOMI[1]], "ko", label="Hitomi, Perseus (rescaled)")
     axs[0].set_ylabel("eps_d [sigma200^3 / r200]")
     axs[1].set_ylabel("dv / sigma200")
-    for ax in axs:
-        ax.set_xlabel("r / r200")
-        ax.set_title(f"Fig. 15: {title}")
-    p = os.path.join(out, f"fig15_eps_dv_{tag}.png")
-    _finish(fig, axs, p)
-    plt.close(fig)
-    made.append(p)
+    _save(fig, axs, "r / r200", f"Fig. 15: {title}", os.path.join(out, f"fig15_eps_dv_{tag}.png"), made)
 
     # Fig. 16: CR's timescales (Gyr) as in the paper; P_BV, P_stir of all runs; Fr (eq. 45).
     fig, axs = plt.subplots(1, 3, figsize=(15, 4.2))

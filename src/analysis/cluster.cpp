@@ -6,6 +6,7 @@
 #include <numbers>
 #include <numeric>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/error.hpp"
@@ -21,6 +22,12 @@ Vec3 wrap_point(const Box& b, Vec3 c) {
 }
 
 // Squared distances of all particles to c (minimum image).
+// The index range [first, last) of a zoom's boundary particles (PartType2 and 3, contiguous):
+// tens of times heavier than the high-resolution ones, they make no halo of their own.
+std::pair<std::size_t, std::size_t> boundary_range(const Particles& p) {
+  return {p.offset(2), p.offset(3) + p.count_of(3)};
+}
+
 std::vector<double> dist2_all(const Particles& p, const Vec3& c) {
   std::vector<double> r2(p.size());
 #pragma omp parallel for schedule(static)
@@ -94,13 +101,13 @@ Vec3 locate_centre(const Dataset& d, const FrameOptions& o, const Vec3* seed, in
     const auto it = std::min_element(p.potential.begin(), p.potential.end());
     return p.pos(static_cast<std::size_t>(it - p.potential.begin()));
   }
-  // The candidates: every particle, except in an open box the zoom boundary (PartType2, 3): tens
-  // of times heavier than the high-resolution particles, it would pull the spheres onto a clump
-  // of its own (3 of the 16 clusters of the default sample ended tens of Mpc from the cluster).
+  // The candidates: every particle, except in an open box the zoom boundary, which would pull the
+  // spheres onto a clump of its own (3 of the 16 clusters of the default sample ended tens of Mpc
+  // from the cluster).
   std::vector<uint32_t> all;
   all.reserve(p.size());
-  const bool skip = !p.box.any_periodic() && p.count_of(2) + p.count_of(3) < p.size();
-  const std::size_t b0 = p.offset(2), b1 = p.offset(3) + p.count_of(3);  // types 2, 3 are contiguous
+  const auto [b0, b1] = boundary_range(p);
+  const bool skip = !p.box.any_periodic() && b1 - b0 < p.size();
   for (std::size_t i = 0; i < p.size(); ++i)
     if (!(skip && i >= b0 && i < b1)) all.push_back(static_cast<uint32_t>(i));
   Vec3 c0;
@@ -339,17 +346,14 @@ ClusterFrame find_cluster_frame(const Dataset& d, const FrameOptions& o) {
         if (c == 0 && o.n_candidates <= 1) throw;
         cf.m200 = -1;
       }
-      // A zoom's boundary particles (PartType2, 3) are tens of times heavier than the gas: a
-      // density peak among them has a large "M200" but is not a resolved halo. Candidates with
-      // more than 10% of M200 in boundary particles within r200 are not chosen.
+      // A density peak among boundary particles has a large "M200" but is not a resolved halo:
+      // candidates with more than 10% of M200 in boundary particles within r200 are not chosen.
       if (cf.m200 > 0 && o.n_candidates > 1) {
         double mb = 0;
-        for (int t : {2, 3}) {
-          const std::size_t o0 = p.offset(t), n0 = p.count_of(t);
-          for (std::size_t i = o0; i < o0 + n0; ++i) {
-            const Vec3 dd = p.box.separation(p.pos(i), cf.centre);
-            if (dot(dd, dd) < cf.r200 * cf.r200) mb += p.mass[i];
-          }
+        const auto [b0, b1] = boundary_range(p);
+        for (std::size_t i = b0; i < b1; ++i) {
+          const Vec3 dd = p.box.separation(p.pos(i), cf.centre);
+          if (dot(dd, dd) < cf.r200 * cf.r200) mb += p.mass[i];
         }
         if (mb > 0.1 * cf.m200) cf.m200 = -cf.m200;  // negative: excluded from the choice below
       }

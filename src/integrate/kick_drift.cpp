@@ -47,7 +47,6 @@ int64_t Simulation::drift_to_next() {
   auto& g = p_.gas;
   const double h_max = hydro::max_smoothing_length(p_.box, hp_);
   if (ti_pred_.size() != ng) ti_pred_.assign(ng, ti_current_);
-  const bool como = cosmo_ != nullptr;
   // Positions of everyone, and h of the gas (the neighbour searches need every h: symmetric
   // lists, eq. 9); the rest of the gas state is predicted on demand (predict_gas), so a step with
   // few active particles does not pay the O(N) transcendental functions of the full prediction.
@@ -59,7 +58,7 @@ int64_t Simulation::drift_to_next() {
     if (i >= ng) continue;
     // h follows the continuity equation until recomputed: d ln h/dt = div v / 3 (comoving:
     // div_x w = a^2 (div v - 3H) held since the particle's last force evaluation).
-    const double div = como ? comoving_divergence(g.div_v[i], p_.ti_begin[i]) : g.div_v[i];
+    const double div = comoving_divergence(g.div_v[i], p_.ti_begin[i]);
     g.h[i] = std::min(h_max, g.h[i] * std::exp(div * dt / 3.0));
   }
   ti_current_ = ti_next;
@@ -95,9 +94,9 @@ void Simulation::predict_gas(std::span<const uint32_t> idx) {
     if (continuity) {
       // The continuity density at the drift velocities' rate D_0 of the step's start, its change
       // since then capped at the safeguard's factor (hydro.continuity_max_ratio): an inactive
-      // particle whose D_0 is far beyond its step's resolution (gas just heated by a supernova)
-      // would otherwise reach densities orders of magnitude off, and its volume m/rho would swamp
-      // every neighbour's sums (a radiative zoom of the default sample blew up so).
+      // particle whose D_0 is far beyond its step's resolution would otherwise reach densities
+      // orders of magnitude off, and its volume m/rho would swamp every neighbour's sums (a
+      // radiative zoom of the default sample blew up so; docs/DESIGN.md).
       const double tb = static_cast<double>(p_.ti_begin[i]);
       const double e0 = std::clamp(-g.div_drift[i] * drift_factor(tb, static_cast<double>(ti_pred_[i])), -lmax, lmax);
       const double e1 = std::clamp(-g.div_drift[i] * drift_factor(tb, tnow), -lmax, lmax);
@@ -137,7 +136,7 @@ void Simulation::complete_continuity_density(std::span<const uint32_t> active_ga
     // positions), it is put back at that factor at fixed u = A rho^(gamma-1)/(gamma-1), so the
     // energy is untouched and only that particle's A changes.
     const double lr = std::log(g.rho[i] / rho_sum_[i]);
-    if (!std::isfinite(lr)) {  // a non-finite rate (never seen since the prediction's cap): rho_sum, A kept
+    if (!std::isfinite(lr)) {  // a guard against a non-finite rate: rho_sum, A kept
       g.rho[i] = rho_sum_[i];
       ++resets;
     } else if (std::abs(lr) > lmax) {
