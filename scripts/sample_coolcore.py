@@ -200,7 +200,7 @@ def read_run(cfg, ana, cc):
     # Both weightings are in velocity^2 (`isph analyze` weights by sqrt(rho / <rho>), <rho> over
     # the gas within r200), so one sigma200^2 puts them on Fig. 13's axis.
     for tag, f in ((a["weight"], os.path.join(ana, "structure_v.csv")),
-                   (w2, os.path.join(cc, f"structure_v_{w2}.csv"))):
+                   (w2, os.path.join(ana, f"structure_v_{w2}.csv"))):
         c, _, sp = read_csv(f)
         ok = c["n_pairs"] > 0
         s2 = _prov_num(sp, "sigma200") ** 2

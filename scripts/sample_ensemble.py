@@ -141,12 +141,17 @@ def read_cluster(ana, cfg):
         c, _, _ = read_csv(need(f))
         for k in ("E", "E_s", "E_c", "Psi"):
             q[f"spec_{tag}_{k}"] = (c["k_r"], c[k])
-    c, _, prov = read_csv(need("structure_v.csv"))
-    ok = c["n_pairs"] > 0
-    s200 = _prov_float(prov, "sigma200", ana)
-    q["sf_S2"] = (c["r_r200"][ok], c["S2_sigma200"][ok])
-    q["sf_S2_par"] = (c["r_r200"][ok], c["S2_par"][ok] / s200**2)
-    q["sf_S2_perp"] = (c["r_r200"][ok], c["S2_perp"][ok] / s200**2)
+    # Fig. 6: both weightings (`isph analyze cluster` writes the configured one as structure_v.csv,
+    # the other as structure_v_<weight>.csv); sf_S2* without a suffix are the configured weight's.
+    w = cfg["analysis"]["weight"]
+    for wt in ("volume", "density"):
+        c, _, prov = read_csv(need("structure_v.csv" if wt == w else f"structure_v_{wt}.csv"))
+        ok = c["n_pairs"] > 0
+        s200 = _prov_float(prov, "sigma200", ana)
+        for suf in ([f"_{wt}", ""] if wt == w else [f"_{wt}"]):
+            q["sf_S2" + suf] = (c["r_r200"][ok], c["S2_sigma200"][ok])
+            q["sf_S2_par" + suf] = (c["r_r200"][ok], c["S2_par"][ok] / s200**2)
+            q["sf_S2_perp" + suf] = (c["r_r200"][ok], c["S2_perp"][ok] / s200**2)
     c, _, _ = read_csv(need("power_ratios.csv"))
     row = np.where(c["los"] == 3)[0]
     if len(row) != 1:

@@ -9,7 +9,7 @@ physics variant, at z = 0 unless said:
   fig02_filter_lengths.png H(r) / r200 of each filter method                    Fig. 2
   fig03_spectra.png        E(k~) of v and delta v, Psi(k~) = E_c / E (density-weighted: Fig. 3;
                            volume-weighted analyses: Fig. 4)                     Figs. 3/4
-  fig06_structure.png      S2_par, S2_perp / sigma200^2                          Fig. 6
+  fig06_structure.png      S2_par, S2_perp / sigma200^2 (volume; thick: density)  Fig. 6
   fig07_eps_d.png          eps_d = dv^3 / l [sigma200^3 / r200], RX solid, PT dashed   Fig. 7
   fig08_gamma_t.png        Gamma_t = rho dv^3 / l (and Gamma_c of RX)            Fig. 8
   fig09_energies.png       E_th, E_kin, E_turb of RX [rho_c sigma200^2]          Fig. 9
@@ -38,7 +38,7 @@ COL = {"adiabatic": "C0", "adiabatic_std": "C2", "radiative": "C3", "radiative_s
 SUBS = ("RX", "PT")
 
 
-def curve(ax, d, color, label, ls="-", fill=True, logy=True):
+def curve(ax, d, color, label, ls="-", fill=True, logy=True, lw=1.5):
     if d is None:
         return False
     m = np.isfinite(d["median"])
@@ -46,7 +46,7 @@ def curve(ax, d, color, label, ls="-", fill=True, logy=True):
         m &= d["median"] > 0
     if not m.any():
         return False
-    ax.plot(d["x"][m], d["median"][m], ls, color=color, label=label)
+    ax.plot(d["x"][m], d["median"][m], ls, color=color, label=label, lw=lw)
     if fill:
         lo, hi = d["p16"][m], d["p84"][m]
         if logy:
@@ -156,11 +156,15 @@ def main(argv):
         spectra(ens, cfg, radiative, methods, os.path.join(out, "fig05_spectra_cooling.png"))
         made.append("fig05_spectra_cooling.png")
 
+    # Fig. 6: volume-weighted S2_perp (solid) and S2_par (dashed); the thick line is the
+    # density-weighted S2_perp, as in the paper.
     fig, axs = panels("structure functions", "S2 / sigma200^2")
     for ax, s in zip(axs, SUBS):
         for ph in phys:
-            curve(ax, g(ph, s, "sf_S2_perp"), COL.get(ph, "C1"), f"S2_perp, {ph}")
-            curve(ax, g(ph, s, "sf_S2_par"), COL.get(ph, "C1"), f"S2_par, {ph}", ls="--", fill=False)
+            c = COL.get(ph, "C1")
+            curve(ax, g(ph, s, "sf_S2_perp_volume"), c, f"S2_perp vol, {ph}")
+            curve(ax, g(ph, s, "sf_S2_par_volume"), c, f"S2_par vol, {ph}", ls="--", fill=False)
+            curve(ax, g(ph, s, "sf_S2_perp_density"), c, f"S2_perp dens, {ph}", fill=False, lw=2.6)
     save(fig, axs, os.path.join(out, "fig06_structure.png"))
     made.append("fig06_structure.png")
 

@@ -87,7 +87,7 @@ check_h5 "$W/g4_cluster/filter_th-ns.hdf5" "f['masked'][:].sum() == int(f.attrs[
   "np.all(f['H'][:][f['masked'][:] == 1] == 0)" "np.all(f['masked'][:] <= f['shock_limited'][:])"
 check_h5 "$W/g4_cluster/filter_th1.hdf5" "f['masked'][:].sum() == 0"
 for f in frame.csv shocks.hdf5 mach_histogram.csv filter_th1.hdf5 filter_th-ns.hdf5 filter_tsc_radial.csv \
-         spectrum_v.csv spectrum_dv_th1.csv structure_v.csv profiles.csv power_ratios.csv; do
+         spectrum_v.csv spectrum_dv_th1.csv structure_v.csv structure_v_density.csv profiles.csv power_ratios.csv; do
   [ -s "$W/g4_cluster/$f" ] && pass "cluster output $f" || fail "cluster output $f missing"
 done
 

@@ -129,7 +129,7 @@ for f in coolcore/selection.csv coolcore/results.md coolcore/coolcore.csv result
   [ -s "$W/d/$f" ] || missing="$missing $f"
 done
 for v in adiabatic radiative radiative_std radiative_hr; do
-  for f in ana_z0.00/profiles.csv ana_z0.00/spectrum_v.csv ana_z0.00/structure_v.csv cc_z0.00/profiles_tsc.csv cc_z0.00/structure_v_volume.csv; do
+  for f in ana_z0.00/profiles.csv ana_z0.00/spectrum_v.csv ana_z0.00/structure_v.csv cc_z0.00/profiles_tsc.csv ana_z0.00/structure_v_volume.csv; do
     [ -s "$W/d/clusters/$CL/$v/$f" ] || missing="$missing clusters/$CL/$v/$f"
   done
 done

@@ -959,8 +959,14 @@ int run_cluster(Ctx& c, const Options& o) {
   stage("velocity spectra (v and delta v)");
   write_spectrum(c, o, p("spectrum_v.csv"), "");
   write_spectrum(c, o, p("spectrum_dv_" + methods[0] + ".csv"), methods[0]);
-  stage("structure functions");
+  stage("structure functions (volume and density weights)");
   write_structure(c, o, p("structure_v.csv"));
+  {
+    // Fig. 6 shows both weightings: the other one goes beside structure_v.csv.
+    Options so = o;
+    so.weight = o.weight == "density" ? "volume" : "density";
+    write_structure(c, so, p("structure_v_" + so.weight + ".csv"));
+  }
   stage("radial profiles");
   {
     Options po = o;
