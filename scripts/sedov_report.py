@@ -3,7 +3,11 @@
 similarity solution R = xi0 (E t^2 / rho0)^(1/5) (xi0 = 1.15167 for gamma = 5/3).
 
 The measured radius is the peak of the radially binned density (bins of 1/200 of the box),
-refined with a parabola: the same estimator as tests/support/engine_runs.cpp.
+refined with a parabola: the same estimator as tests/support/engine_runs.cpp. Also the heating
+ahead of the shock (issue 9; docs/VALIDATION.md "pre-shock heating"), measured beyond the kernel
+reach of the front: the particles beyond 1.2 R_ST with P above 100x the ambient pressure, the
+median P between 1.2 and 1.4 R_ST and the largest P between 1.5 and 1.6 R_ST (the ambient
+pressure is ics.sedov.p0).
 Usage: scripts/sedov_report.py OUTPUT_DIR   (Debian's /usr/bin/python3 with h5py and numpy)
 """
 import glob
@@ -54,6 +58,16 @@ def main(outdir):
     print(f"  measured shock radius R = {R:.4f}")
     print(f"  Sedov-Taylor value      = {R_exact:.4f}  (xi0 = {xi0}, E = {E}, rho0 = {rho0})")
     print(f"  relative difference     = {100 * (R / R_exact - 1):+.2f} %")
+    if "Pressure" in g:
+        P = g["Pressure"][:]
+        p_amb = cfg["ics"]["sedov"]["p0"]
+        x_ = r / R_exact
+        far = x_ > 1.2
+        band = (x_ > 1.2) & (x_ < 1.4)
+        edge = (x_ > 1.5) & (x_ < 1.6)
+        print(f"  ahead of the shock (ambient P = {p_amb:.3g}): {int((far & (P > 100 * p_amb)).sum())} particles "
+              f"beyond 1.2 R_ST with P > 100 P_amb; median P in 1.2-1.4 R_ST {np.median(P[band]) if band.any() else float('nan'):.3g}; "
+              f"max P in 1.5-1.6 R_ST {P[edge].max() if edge.any() else float('nan'):.3g}")
 
 
 if __name__ == "__main__":

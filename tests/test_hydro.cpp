@@ -517,82 +517,85 @@ TEST(HydroViscosity, CullenDehnenRiseAndDecay) {
   EXPECT_EQ(p.gas.alpha[c], hp.alpha_max);
 }
 
-// Contact discontinuity: equal pressure, u_hot = 2 u_cold (half the mass on the hot side).
-TEST(HydroConduction, HeatFlowsHotToColdAndConserves) {
-  Particles p = make_lattice(12, true, 0.0, 1);
-  for (std::size_t i = 0; i < p.n_gas(); ++i)
-    if (p.x[i] < 0.5) p.mass[i] *= 0.5;
-  HydroParams hp = base_params();
+// The conduction tests' contact: an n^3 periodic lattice with half the mass on the x < 0.5 side,
+// at P = 1 everywhere (so u_hot = 2 u_cold), symmetric lists; rates(hp) evaluates gradients and
+// forces and returns du/dt of eq. (22) per gas particle.
+struct ConductionContact {
+  Particles p;
   HydroStats st;
-  const auto act = all_gas(p);
-  compute_density(p, brute(p), act, hp, st);
-  auto set_p1 = [&] {
+  std::vector<uint32_t> act;
+  tree::NeighbourList nl;
+  std::mt19937_64 rng;
+  ConductionContact(int n, unsigned seed) : p(make_lattice(n, true, 0.0, 1)), rng(seed) {
+    for (std::size_t i = 0; i < p.n_gas(); ++i)
+      if (p.x[i] < 0.5) p.mass[i] *= 0.5;
+    act = all_gas(p);
+    compute_density(p, brute(p), act, base_params(), st);
     for (std::size_t i = 0; i < p.n_gas(); ++i) {
       p.gas.entropy_pred[i] = 1.0 / std::pow(p.gas.rho[i], kGamma);
       p.gas.pressure[i] = 1.0;
       p.gas.sound_speed[i] = std::sqrt(kGamma / p.gas.rho[i]);
     }
-  };
-  set_p1();
-  auto nl = sym_lists(p, act);
-  compute_gradients(p, nl, act, hp, st);
-  compute_forces(p, nl, act, hp, st);
-  for (std::size_t i = 0; i < p.n_gas(); ++i) EXPECT_EQ(p.gas.du_dt_cond[i], 0.0);  // v = 0
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> N(0, 0.05);
-  for (std::size_t i = 0; i < p.n_gas(); ++i) {
-    p.gas.vpx[i] = N(rng);
-    p.gas.vpy[i] = N(rng);
-    p.gas.vpz[i] = N(rng);
+    nl = sym_lists(p, act);
   }
-  compute_gradients(p, nl, act, hp, st);
-  compute_forces(p, nl, act, hp, st);
-  double hot = 0, cold = 0, tot_abs = 0;
-  for (std::size_t i = 0; i < p.n_gas(); ++i) {
-    const double q = p.mass[i] * p.gas.du_dt_cond[i];
-    (p.x[i] < 0.5 ? hot : cold) += q;
-    tot_abs += std::abs(q);
+  void random_velocities(double sigma) {
+    std::normal_distribution<double> N(0, sigma);
+    for (std::size_t i = 0; i < p.n_gas(); ++i) {
+      p.gas.vpx[i] = N(rng);
+      p.gas.vpy[i] = N(rng);
+      p.gas.vpz[i] = N(rng);
+    }
   }
-  std::printf("conduction: sum m du/dt hot %.3e cold %.3e  |sum|/sum|.| %.2e\n", hot, cold,
-              std::abs(hot + cold) / tot_abs);
+  std::vector<double> rates(const HydroParams& h) {
+    compute_gradients(p, nl, act, h, st);
+    compute_forces(p, nl, act, h, st);
+    return std::vector<double>(p.gas.du_dt_cond.begin(), p.gas.du_dt_cond.begin() + p.n_gas());
+  }
+  // |sum_i m_i du_i/dt| / sum_i |m_i du_i/dt| (0 for an exchange that conserves energy)
+  double imbalance(const std::vector<double>& r) const {
+    double sum = 0, sum_abs = 0;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+      sum += p.mass[i] * r[i];
+      sum_abs += std::abs(p.mass[i] * r[i]);
+    }
+    return sum_abs > 0 ? std::abs(sum) / sum_abs : 1.0;
+  }
+};
+
+double sum_abs(const std::vector<double>& r) {
+  double s = 0;
+  for (double x : r) s += std::abs(x);
+  return s;
+}
+
+// Contact discontinuity: equal pressure, u_hot = 2 u_cold (half the mass on the hot side).
+TEST(HydroConduction, HeatFlowsHotToColdAndConserves) {
+  ConductionContact c(12, 5);
+  const HydroParams hp = base_params();
+  for (double r : c.rates(hp)) EXPECT_EQ(r, 0.0);  // v = 0
+  c.random_velocities(0.05);
+  const auto r = c.rates(hp);
+  double hot = 0, cold = 0;
+  for (std::size_t i = 0; i < r.size(); ++i) (c.p.x[i] < 0.5 ? hot : cold) += c.p.mass[i] * r[i];
+  std::printf("conduction: sum m du/dt hot %.3e cold %.3e  |sum|/sum|.| %.2e\n", hot, cold, c.imbalance(r));
   EXPECT_LT(hot, 0.0);
   EXPECT_GT(cold, 0.0);
-  EXPECT_LT(std::abs(hot + cold) / tot_abs, 1e-12);
+  EXPECT_LT(c.imbalance(r), 1e-12);
 }
 
 // hydro.conduction_limiter = "viscosity" (SPHENIX, Borrow et al. 2022): uniform alpha scales
 // every conduction rate by exactly 1 - alpha/alpha_max, alpha = alpha_max switches it off, and
 // with random alpha_i the pair factor (max of the two) keeps the exchange conservative.
 TEST(HydroConduction, ViscosityLimiterScalesAndConserves) {
-  Particles p = make_lattice(10, true, 0.0, 1);
-  for (std::size_t i = 0; i < p.n_gas(); ++i)
-    if (p.x[i] < 0.5) p.mass[i] *= 0.5;
-  HydroParams hp = base_params();
-  HydroStats st;
-  const auto act = all_gas(p);
-  compute_density(p, brute(p), act, hp, st);
-  std::mt19937_64 rng(7);
-  std::normal_distribution<double> N(0, 0.05);
-  for (std::size_t i = 0; i < p.n_gas(); ++i) {
-    p.gas.entropy_pred[i] = 1.0 / std::pow(p.gas.rho[i], kGamma);
-    p.gas.pressure[i] = 1.0;
-    p.gas.sound_speed[i] = std::sqrt(kGamma / p.gas.rho[i]);
-    p.gas.vpx[i] = N(rng);
-    p.gas.vpy[i] = N(rng);
-    p.gas.vpz[i] = N(rng);
-  }
-  auto nl = sym_lists(p, act);
-  auto rates = [&](const HydroParams& h) {
-    compute_gradients(p, nl, act, h, st);
-    compute_forces(p, nl, act, h, st);
-    return std::vector<double>(p.gas.du_dt_cond.begin(), p.gas.du_dt_cond.begin() + p.n_gas());
-  };
+  ConductionContact c(10, 7);
+  const HydroParams hp = base_params();
+  c.random_velocities(0.05);
   const double a = 0.6;
-  for (std::size_t i = 0; i < p.n_gas(); ++i) p.gas.alpha[i] = a;
-  const auto r0 = rates(hp);
+  for (std::size_t i = 0; i < c.p.n_gas(); ++i) c.p.gas.alpha[i] = a;
+  const auto r0 = c.rates(hp);
   HydroParams lim = hp;
   lim.conduction_limiter = ConductionLimiter::Viscosity;
-  const auto r1 = rates(lim);
+  const auto r1 = c.rates(lim);
   double scale = 0, worst = 0;
   for (std::size_t i = 0; i < r0.size(); ++i) {
     scale = std::max(scale, std::abs(r0[i]));
@@ -600,20 +603,46 @@ TEST(HydroConduction, ViscosityLimiterScalesAndConserves) {
   }
   ASSERT_GT(scale, 0.0);
   EXPECT_LT(worst, 1e-12 * scale);
-  for (std::size_t i = 0; i < p.n_gas(); ++i) p.gas.alpha[i] = hp.alpha_max;
+  for (std::size_t i = 0; i < c.p.n_gas(); ++i) c.p.gas.alpha[i] = hp.alpha_max;
   double off = 0;
-  for (double r : rates(lim)) off = std::max(off, std::abs(r));
+  for (double r : c.rates(lim)) off = std::max(off, std::abs(r));
   EXPECT_LT(off, 1e-14 * scale);  // 1 - alpha_max * (1/alpha_max) is 0 to rounding
   std::uniform_real_distribution<double> U(hp.alpha_min, hp.alpha_max);
-  for (std::size_t i = 0; i < p.n_gas(); ++i) p.gas.alpha[i] = U(rng);
-  const auto r2 = rates(lim);
-  double sum = 0, sum_abs = 0;
-  for (std::size_t i = 0; i < r2.size(); ++i) {
-    sum += p.mass[i] * r2[i];
-    sum_abs += std::abs(p.mass[i] * r2[i]);
+  for (std::size_t i = 0; i < c.p.n_gas(); ++i) c.p.gas.alpha[i] = U(c.rng);
+  EXPECT_LT(c.imbalance(c.rates(lim)), 1e-12);
+}
+
+// hydro.conduction_limiter = "mach": each pair's alpha^C times max(0, 1 - v^AC / min(c_i, c_j)).
+// A rigid translation (v_ij = 0) keeps the constant-alpha^C rates exactly; random motions far
+// above the sound speed switch conduction off; random subsonic motions scale each pair's exchange
+// by a factor in [0, 1] (so the summed rates shrink) and keep it conservative.
+TEST(HydroConduction, MachLimiterOffForSupersonicPairs) {
+  ConductionContact c(10, 11);
+  const HydroParams hp = base_params();
+  HydroParams mach = hp;
+  mach.conduction_limiter = ConductionLimiter::Mach;
+  double cmin = 1e300;
+  for (std::size_t i = 0; i < c.p.n_gas(); ++i) cmin = std::min(cmin, c.p.gas.sound_speed[i]);
+  // subsonic: conservative, and the limiter removes a part of the order of the Mach number
+  c.random_velocities(0.05 * cmin);
+  const auto r0 = c.rates(hp), r1 = c.rates(mach);
+  ASSERT_GT(sum_abs(r0), 0.0);
+  EXPECT_LT(c.imbalance(r1), 1e-12);
+  EXPECT_GT(sum_abs(r1), 0.8 * sum_abs(r0));
+  EXPECT_LT(sum_abs(r1), 0.999 * sum_abs(r0));
+  // rigid translation: v^AC = 0 for every pair, rates equal the unlimited ones
+  for (std::size_t i = 0; i < c.p.n_gas(); ++i) {
+    c.p.gas.vpx[i] = 3.0;
+    c.p.gas.vpy[i] = -1.0;
+    c.p.gas.vpz[i] = 0.5;
   }
-  ASSERT_GT(sum_abs, 0.0);
-  EXPECT_LT(std::abs(sum) / sum_abs, 1e-12);
+  const auto t0 = c.rates(hp), t1 = c.rates(mach);
+  for (std::size_t i = 0; i < t0.size(); ++i) EXPECT_EQ(t0[i], t1[i]);
+  // supersonic: random motions of 100 c_min; v^AC < c_min for a few pairs only
+  c.random_velocities(100.0 * cmin);
+  const auto s0 = c.rates(hp), s1 = c.rates(mach);
+  ASSERT_GT(sum_abs(s0), 0.0);
+  EXPECT_LT(sum_abs(s1), 0.02 * sum_abs(s0));
 }
 
 TEST(HydroMisc, TimestepAndThermalEnergy) {

@@ -99,9 +99,10 @@ Schema build() {
   s.add(def("hydro.conduction", T::Bool, true, "artificial conduction, eqs. (22)-(23)"));
   s.add(ranged(def("hydro.conduction_alpha", T::Float, 1.0, "alpha^C of eq. (22)"), 0.0, 10.0));
   s.add(choice(def("hydro.conduction_limiter", T::String, std::string("none"),
-                   "limiter on alpha^C: none (constant) or viscosity (SPHENIX, Borrow et al. 2022: "
-                   "alpha^C (1 - max(alpha_i, alpha_j) / alpha_max), off in shocks)"),
-               {"none", "viscosity"}));
+                   "limiter on alpha^C: none (constant), viscosity (SPHENIX, Borrow et al. 2022: "
+                   "alpha^C (1 - max(alpha_i, alpha_j) / alpha_max), off in shocks) or mach "
+                   "(alpha^C max(0, 1 - v^AC_ij / min(c_i, c_j)): off between supersonically moving pairs)"),
+               {"none", "viscosity", "mach"}));
   s.add(ranged(def("hydro.courant", T::Float, 0.3, "Courant factor: dt = C h / v_sig"), 0.0, 1.0, true));
   s.add(ranged(def("hydro.isph_condition_max", T::Float, 1e3,
                    "largest Frobenius condition number of the rescaled tau matrix (3 for an isotropic "

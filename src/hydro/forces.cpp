@@ -27,6 +27,7 @@ struct ForceConsts {
   double balsara_w;  // 1: f_ij = (f_i + f_j)/2; 0: f_ij = 1
   double alpha_c;    // alpha^C of eq. (22), 0 when conduction is off
   double visc_limit; // 1 / alpha_max with hydro.conduction_limiter = "viscosity", else 0
+  double mach_limit; // 1 with hydro.conduction_limiter = "mach", else 0
   double gm1_inv;    // 1 / (gamma - 1)
   bool energy_corr;  // hydro.isph_momentum = *_entropy_corrected
   bool volume_form;  // ISPH volume*: P_i/(rho_i rho_j); else P_i/(Omega_i rho_i^2) with the grad-h
@@ -110,7 +111,12 @@ inline void force_kernel(std::size_t i, std::span<const uint32_t> nbrs, const de
     // hydro.conduction_limiter = "viscosity" (SPHENIX, Borrow et al. 2022, as in SWIFT):
     // alpha^C_ij = alpha^C max(0, 1 - max(alpha_i, alpha_j) / alpha_max), conduction off where the
     // AV is fully on (shocks); the pair max keeps the exchange symmetric (energy conserved).
-    const double lim = std::max(0.0, 1.0 - std::max(alphai, v.alpha[j]) * fc.visc_limit);
+    // hydro.conduction_limiter = "mach": times max(0, 1 - v^AC / min(c_i, c_j)), off where the
+    // pair moves supersonically for its colder member (shock fronts and the gas ahead of them).
+    // Both factors are exactly 1 when their limiter is off (results unchanged).
+    const double cmin = std::max(std::min(ci, v.cs[j]), 1e-300);
+    const double lim = std::max(0.0, 1.0 - std::max(alphai, v.alpha[j]) * fc.visc_limit) *
+                       std::max(0.0, 1.0 - fc.mach_limit * vac / cmin);
     duac -= mj * vac / rho_ij * ac * lim * (ui - uj) * dab * rinv;
     vsig = std::max(vsig, vs);
     const double dvj = v.div_v[j];
@@ -158,6 +164,7 @@ void force_loop(Particles& p, const tree::NeighbourList& nl, std::span<const uin
                       hp.isph_momentum == IsphMomentum::Continuity;
   const ForceConsts fc{hp.balsara ? 1.0 : 0.0, hp.conduction ? hp.conduction_alpha : 0.0,
                        hp.conduction_limiter == ConductionLimiter::Viscosity ? 1.0 / hp.alpha_max : 0.0,
+                       hp.conduction_limiter == ConductionLimiter::Mach ? 1.0 : 0.0,
                        1.0 / (gamma - 1.0),
                        isph && (hp.isph_momentum == IsphMomentum::Eq13EntropyCorrected ||
                                 hp.isph_momentum == IsphMomentum::VolumeEntropyCorrected),

@@ -29,8 +29,12 @@ HydroParams HydroParams::from_config(const Config& cfg) {
   p.balsara = cfg.get_bool("hydro.balsara");
   p.conduction = cfg.get_bool("hydro.conduction");
   p.conduction_alpha = cfg.get_float("hydro.conduction_alpha");
-  p.conduction_limiter = cfg.get_string("hydro.conduction_limiter") == "viscosity" ? ConductionLimiter::Viscosity
-                                                                                   : ConductionLimiter::None;
+  {
+    const auto lim = cfg.get_string("hydro.conduction_limiter");
+    p.conduction_limiter = lim == "viscosity" ? ConductionLimiter::Viscosity
+                           : lim == "mach"    ? ConductionLimiter::Mach
+                                              : ConductionLimiter::None;
+  }
   p.courant = cfg.get_float("hydro.courant");
   p.isph_condition_max = cfg.get_float("hydro.isph_condition_max");
   p.min_entropy = cfg.get_float("hydro.min_entropy");

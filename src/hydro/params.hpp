@@ -25,8 +25,12 @@ enum class DensitySolver { Newton, Bisection };
 // Eq13 and Volume are not energy-conserving (comparison only).
 // Limiter on alpha^C of eq. (22) (hydro.conduction_limiter): None = the constant alpha^C;
 // Viscosity = SPHENIX's diffusion limiter (Borrow et al. 2022; SWIFT), alpha^C scaled by
-// 1 - max(alpha_i, alpha_j)/alpha_max so that conduction switches off in shocks (forces.cpp).
-enum class ConductionLimiter { None, Viscosity };
+// 1 - max(alpha_i, alpha_j)/alpha_max so that conduction switches off in shocks (forces.cpp);
+// Mach = alpha^C scaled by max(0, 1 - v^AC_ij / min(c_i, c_j)): no conduction between particles
+// that approach or separate supersonically for the colder of the two, i.e. across a shock front
+// and ahead of it (the Sedov precursor, docs/VALIDATION.md), full conduction at a contact in
+// pressure equilibrium, where v^AC (eq. 23) is the small random motion.
+enum class ConductionLimiter { None, Viscosity, Mach };
 // Continuity = the Volume force with rho_i the thermodynamic density of the continuity equation,
 // d ln rho_i/dt = -(div v)_i of eq. (14) with the same A_ij and m_j/rho_j as the force; h_i
 // still from eq. (2). Then the force's work is exactly sum_i m_i (P_i/rho_i^2) drho_i/dt: entropy
