@@ -244,6 +244,52 @@ TEST(Cooling, IsochoricCoolingToTheFloor) {
     }
 }
 
+// The two fast paths of long steps -- the floor shortcut (cooling.floor_shortcut) and the coarser
+// sub-steps of steps beyond 10 cooling times (cooling.long_step_relative_change) -- against the
+// fully sub-cycled solver at eps = 0.05: dense gas from 10^5.5-10^7.5 K, steps of 1-1000 cooling
+// times, no external rate and heating at 1% and 30% of the initial cooling rate. The final u
+// agrees to 1% of its distance from the floor (plus 1e-9 u0), the radiated energy likewise, and
+// without heating the longest steps take the shortcut (no sub-step).
+TEST(Cooling, FastPathsMatchTheSubCycledSolver) {
+  CoolingParams pf = params(), ps = params();
+  ps.floor_shortcut = false;
+  ps.long_step_relative_change = ps.max_relative_change;
+  const Cooling fast(pf, kUnits, 5.0 / 3.0), slow(ps, kUnits, 5.0 / 3.0);
+  const double u_unit = kUnits.specific_energy_cgs(), rho_unit = kUnits.density_g_cm3();
+  int taken = 0, cases = 0, sub_slow = 0, sub_fast = 0;
+  double worst = 0;
+  for (double nH : {1e-2, 1.0, 10.0})
+    for (double lT : {5.5, 6.5, 7.5})
+      for (double zf : {0.0, 0.3}) {
+        const Reference ref = make_reference(nH, zf);
+        const double rho = ref.rho() / rho_unit, Z = zf * 0.02;
+        const double u0 = ref.u_of_T(std::pow(10.0, lT)) / u_unit;
+        const double c0 = -fast.du_dt(rho, u0, Z), tc = u0 / c0;
+        for (double heat : {0.0, 0.01, 0.3})
+          for (double f : {1.0, 3.0, 30.0, 1e3}) {
+            const double du_ext = heat * c0, dt = f * tc;
+            const auto a = fast.integrate(rho, u0, Z, du_ext, dt), b = slow.integrate(rho, u0, Z, du_ext, dt);
+            ++cases;
+            sub_slow += b.substeps;
+            sub_fast += a.substeps;
+            if (a.substeps == 0) ++taken;
+            const double tol = 1e-2 * (b.u - fast.u_floor()) + 1e-9 * u0;
+            worst = std::max(worst, std::abs(a.u - b.u) / (b.u - fast.u_floor() + 1e-9 * u0));
+            EXPECT_NEAR(a.u, b.u, tol) << "n_H " << nH << " log T " << lT << " Z " << zf << " heat " << heat << " f " << f;
+            EXPECT_NEAR(a.radiated, b.radiated, tol);
+            // Without heating the floor is reached in 1-1.5 t_cool(u0) (metal-rich gas from 10^5.5 K:
+            // tens of t_cool(u0), the slow last stretch above 10^4 K): a long step takes the shortcut.
+            // (With heating above ~1e-3 of C(u0) an equilibrium lies just above the floor, where
+            // Lambda(T) falls steeply, and the sub-cycled descent finds it: no shortcut.)
+            if (f >= 1000 && heat == 0) EXPECT_EQ(a.substeps, 0) << "n_H " << nH << " log T " << lT << " f " << f;
+          }
+      }
+  std::printf("fast paths: shortcut taken in %d of %d cases; sub-steps per case %.1f (fully sub-cycled %.1f); "
+              "max |du| / (u - u_floor) %.2e\n", taken, cases, double(sub_fast) / cases, double(sub_slow) / cases, worst);
+  EXPECT_GE(taken, cases / 6);
+  EXPECT_LT(sub_fast, sub_slow / 2);
+}
+
 // Heating + cooling: a constant external rate equal to the cooling rate at T_eq = 10^7.8 K (a
 // stable equilibrium: Lambda rises with T there) drives the gas to T_eq from above and below,
 // for short and very long steps; T_eq is found here by bisection on the reference rates.

@@ -190,6 +190,13 @@ Schema build() {
   s.add(ranged(def("cooling.metallicity", T::Float, 0.0,
                    "gas metal mass fraction Z where the ICs have no Metallicity dataset (Lambda clamped above Z_sun 10^0.5)"),
                0.0, 1.0));
+  s.add(def("cooling.floor_shortcut", T::Bool, true,
+            "gas whose path to the temperature floor takes at most half its step goes there directly "
+            "(false: every step sub-cycled)"));
+  s.add(ranged(def("cooling.long_step_relative_change", T::Float, 0.25,
+                   "largest relative change of u per sub-step in steps longer than 10 cooling times "
+                   "(>= cooling.max_relative_change)"),
+               0.0, 0.5, true));
   s.add(ranged(def("cooling.max_relative_change", T::Float, 0.05,
                    "largest relative change of u per sub-step of the implicit cooling solver"),
                0.0, 0.5, true));

@@ -18,6 +18,8 @@ CoolingParams CoolingParams::from_config(const Config& cfg) {
   p.solar_metallicity = cfg.get_float("cooling.solar_metallicity");
   p.metallicity = cfg.get_float("cooling.metallicity");
   p.max_relative_change = cfg.get_float("cooling.max_relative_change");
+  p.floor_shortcut = cfg.get_bool("cooling.floor_shortcut");
+  p.long_step_relative_change = cfg.get_float("cooling.long_step_relative_change");
   // The schema's ranges are inclusive; these two ends are not mass fractions the tables can use.
   if (!(p.solar_metallicity < 1)) cfg.fail("cooling.solar_metallicity", "must be < 1");
   if (!(p.metallicity < 1)) cfg.fail("cooling.metallicity", "must be < 1");
@@ -36,6 +38,8 @@ void check_params(const CoolingParams& p) {
   if (!(p.metallicity >= 0 && p.metallicity < 1)) bad("metallicity", p.metallicity, "0 <= Z < 1");
   if (!(p.max_relative_change > 0 && p.max_relative_change <= 0.5))
     bad("max_relative_change", p.max_relative_change, "0 < eps <= 0.5");
+  if (!(p.long_step_relative_change >= p.max_relative_change && p.long_step_relative_change <= 0.5))
+    bad("long_step_relative_change", p.long_step_relative_change, "max_relative_change <= eps <= 0.5");
 }
 
 }  // namespace
@@ -66,6 +70,8 @@ Cooling::Cooling(const CoolingParams& par, const UnitSystem& units, double gamma
       throw InputError(z.file, "log(T) = " + std::to_string(z.log_t[k]),
                        "T / mu(T) is not increasing: the ionisation column ne/nH decreases too fast");
   }
+  log_theta_knot_.resize(theta_knot_.size());
+  for (std::size_t k = 0; k < theta_knot_.size(); ++k) log_theta_knot_[k] = std::log10(theta_knot_[k]);
   u_floor_ = u_from_temperature(par_.temperature_floor);
 }
 
@@ -74,14 +80,18 @@ double Cooling::x_e(double T) const { return xe_full_ * table_.electron_fraction
 // T / mu(T) = theta = (gamma - 1) m_p u / k_B, T / mu = T (1 + 3 X + 4 X x_e(T)) / 4 increasing in
 // T: above t_full_ mu is the ionised one; below the first knot x_e is the first row's; between
 // knots x_e is linear in log T and Newton on log T converges in a few iterations.
-double Cooling::temperature(double u) const {
-  if (!(u > 0)) return 0.0;
+double Cooling::temperature(double u) const { return u > 0 ? solve_temperature(u, true).T : 0.0; }
+
+Cooling::TLog Cooling::solve_temperature(double u, bool want_T) const {
   const double theta = u_to_theta_ * u;
   const double T_ion = theta * mu_ionised_;
-  if (T_ion >= t_full_) return T_ion;
+  if (T_ion >= t_full_) return {T_ion, std::log10(T_ion)};
   const double X = par_.hydrogen_fraction;
   const CieTable& z = table_.primordial();
-  if (theta <= theta_knot_.front()) return theta * 4 / (1 + 3 * X + 4 * X * xe_full_ * z.ne_nh.front() / z.ne_nh.back());
+  if (theta <= theta_knot_.front()) {
+    const double T = theta * 4 / (1 + 3 * X + 4 * X * xe_full_ * z.ne_nh.front() / z.ne_nh.back());
+    return {T, std::log10(T)};
+  }
   const std::size_t k = std::min<std::size_t>(
       static_cast<std::size_t>(std::upper_bound(theta_knot_.begin(), theta_knot_.end(), theta) - theta_knot_.begin()) - 1,
       theta_knot_.size() - 2);
@@ -90,17 +100,18 @@ double Cooling::temperature(double u) const {
   const double e0 = z.ne_nh[k], slope = (z.ne_nh[k + 1] - z.ne_nh[k]) / (l1 - l0);
   const double target = std::log10(theta);
   // phi(l) = l + log10((1 + 3 X + c e(l)) / 4) - log10(theta), increasing in l.
-  double l = l0 + (l1 - l0) * (target - std::log10(theta_knot_[k])) /
-                      (std::log10(theta_knot_[k + 1]) - std::log10(theta_knot_[k]));
+  double l = l0 + (l1 - l0) * (target - log_theta_knot_[k]) / (log_theta_knot_[k + 1] - log_theta_knot_[k]);
+  // Newton converges quadratically (phi'' is small: m varies by < 2x over an interval), so once
+  // a correction is below 1e-7 the error left is ~1e-14: one log10 per iteration saved.
   for (int it = 0; it < 30; ++it) {
     const double m = 1 + 3 * X + c * (e0 + slope * (l - l0));
     const double phi = l + std::log10(m / 4) - target;
     const double dphi = 1 + c * slope / (m * std::numbers::ln10);
     const double dl = phi / dphi;
     l = std::clamp(l - dl, l0, l1);
-    if (std::abs(dl) < 1e-14) break;
+    if (std::abs(dl) < 1e-7) break;
   }
-  return std::pow(10.0, l);
+  return {want_T ? std::pow(10.0, l) : 0.0, l};
 }
 
 double Cooling::mean_molecular_weight(double u) const {
@@ -117,8 +128,9 @@ double Cooling::u_from_temperature(double T) const {
 
 double Cooling::cooling_rate(double rho, double u, const MetalWeights& mw) const {
   if (!(u > u_floor_)) return 0.0;
-  const double T = temperature(u);
-  return rate_factor_ * rho * x_e(T) * table_.lambda_norm(T, mw);
+  // From log10 T of the T(u) solve: no second log per table (the solver's inner loop).
+  const double lt = solve_temperature(u, false).lt;
+  return rate_factor_ * rho * xe_full_ * table_.electron_fraction_lt(lt) * table_.lambda_norm_lt(lt, mw);
 }
 
 double Cooling::du_dt(double rho, double u, double Z) const { return -cooling_rate(rho, u, table_.metal_weights(Z)); }
@@ -127,7 +139,7 @@ Cooling::State Cooling::state(double rho, double u, double Z) const {
   State s;
   s.T = temperature(u);
   s.x_e = x_e(s.T);
-  const double c = u > u_floor_ ? rate_factor_ * rho * s.x_e * table_.lambda_norm(s.T, table_.metal_weights(Z)) : 0.0;
+  const double c = cooling_rate(rho, u, table_.metal_weights(Z));  // the rate exactly as the solver sees it
   s.t_cool = c > 0 ? u / c : std::numeric_limits<double>::infinity();
   return s;
 }
@@ -154,18 +166,51 @@ double Cooling::cooling_time(double rho, double u, double Z) const {
 // integration was not chosen: the metallicity mixing (linear in Z below [Fe/H] = -3), mu(T) and
 // the external rate break its piecewise power law. GADGET-2/3 use one backward-Euler step (first
 // order); the trapezoidal sub-steps keep the collapse time right for every dt.
+double Cooling::time_to_floor(double rho, double u0, const MetalWeights& mw, double du_ext, double limit) const {
+  constexpr double q = 0.9;
+  const double inf = std::numeric_limits<double>::infinity();
+  double u = u0, g = 1.0 / (cooling_rate(rho, u, mw) - du_ext), t = 0;
+  if (!(g > 0)) return inf;
+  while (u > u_floor_) {
+    const double un = std::max(q * u, u_floor_);
+    // At the floor itself C = 0: the rate just above it is the path's last one.
+    const double c = cooling_rate(rho, un > u_floor_ ? un : u_floor_ * (1 + 1e-12), mw) - du_ext;
+    if (!(c > 0)) return inf;  // heating balances cooling somewhere on the way: an equilibrium
+    const double gn = 1.0 / c;
+    t += 0.5 * (g + gn) * (u - un);
+    if (t > limit) return inf;
+    u = un, g = gn;
+  }
+  return t;
+}
+
 Cooling::Step Cooling::integrate(double rho, double u0, double Z, double du_ext, double dt) const {
   if (!(rho > 0) || !std::isfinite(rho)) throw Error("cooling: density rho = " + std::to_string(rho) + " must be positive");
   if (!std::isfinite(u0)) throw Error("cooling: internal energy u = " + std::to_string(u0) + " is not finite");
   if (!std::isfinite(du_ext)) throw Error("cooling: external rate du/dt = " + std::to_string(du_ext) + " is not finite");
   if (!(dt >= 0) || !std::isfinite(dt)) throw Error("cooling: time step dt = " + std::to_string(dt) + " must be >= 0");
   const MetalWeights mw = table_.metal_weights(Z);
-  const double eps = par_.max_relative_change;
   auto F = [&](double u) { return du_ext - cooling_rate(rho, u, mw); };
 
   double u = u0, t = 0;
   int n = 0;
   double F0 = F(u);
+  // Steps longer than 10 initial cooling times (cooling.long_step_relative_change): the gas
+  // cools onto the slow stretch just above the floor (Lambda falls steeply towards 10^4 K) long
+  // before the step ends, and where on it it ends hardly depends on the arrival time, so the
+  // descent down to 2 u_floor takes coarser sub-steps (the slow stretch itself keeps eps). In the
+  // star-forming gas of the radiative zooms these calls (20-100 sub-steps each at eps = 0.05)
+  // were most of the source terms' cost (docs/BENCHMARKS.md).
+  const bool long_step = F0 < 0 && dt * -F0 > 10 * std::abs(u0);
+  // The floor shortcut (cooling.floor_shortcut): gas that cools to the floor in well under the
+  // step lands there whatever the path, so the path (~100 sub-steps for 10^7 K -> 10^4 K in dense
+  // gas, the bulk of the source terms' cost in star-forming zooms) need not be resolved. Only
+  // for du_ext >= 0, where the floor holds the gas (below it a negative du_ext would act alone
+  // for the rest of the step, which needs the arrival time), and only if the estimate of the
+  // arrival time is at most half the step, so that the quadrature's error cannot matter.
+  if (par_.floor_shortcut && F0 < 0 && du_ext >= 0 && u0 > u_floor_ && dt * -F0 > u0 &&
+      time_to_floor(rho, u0, mw, du_ext, 0.5 * dt) <= 0.5 * dt)
+    return {u_floor_, u0 + du_ext * dt - u_floor_, 0};
   while (t < dt) {
     if (F0 == 0) break;  // equilibrium (or at/below the floor without external rate)
     const double rem = dt - t;
@@ -175,6 +220,7 @@ Cooling::Step Cooling::integrate(double rho, double u0, double Z, double du_ext,
       break;
     }
     const bool last_resort = n >= 10000;
+    const double eps = long_step && u > 2 * u_floor_ ? par_.long_step_relative_change : par_.max_relative_change;
     // Sub-step: relative change of u <= eps; or, where the external rate dominates, relative
     // change <= 1/2 with the cooling removing <= eps u (the trapezoidal rule integrates the
     // constant du_ext exactly; its error comes from the variation of C only).

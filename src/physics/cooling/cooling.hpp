@@ -38,6 +38,12 @@ struct CoolingParams {  // [cooling] section
   double metallicity = 0;           // initial gas Z where the ICs have no Metallicity dataset
   // Step control of Cooling::integrate: largest relative change of u per sub-step.
   double max_relative_change = 0.05;
+  // The same for steps longer than 10 cooling times of the initial state: the gas then ends on
+  // the slow stretch just above the floor, whose u hardly depends on when it got there.
+  double long_step_relative_change = 0.25;
+  // Cooling gas whose whole path to the floor takes at most half the step goes there directly
+  // (Cooling::integrate); false: every step is sub-cycled (the reference the tests compare with).
+  bool floor_shortcut = true;
   static CoolingParams from_config(const Config& cfg);
 };
 
@@ -62,7 +68,7 @@ class Cooling {
   double du_dt(double rho, double u, double Z) const;
   // u / |du_dt| in code time; +infinity at or below the floor.
   double cooling_time(double rho, double u, double Z) const;
-  // temperature, electron_abundance and cooling_time of one state with one T(u) solve.
+  // temperature, electron_abundance and cooling_time of one state (equal to the separate calls).
   struct State {
     double T, x_e, t_cool;
   };
@@ -88,7 +94,16 @@ class Cooling {
  private:
   // -du/dt (code units) at code u; 0 at or below the floor.
   double cooling_rate(double rho, double u, const MetalWeights& mw) const;
+  // Time (code units) to cool from u0 to the floor with du/dt = du_ext - C(u), C > du_ext all the
+  // way (trapezoidal rule in u on nodes spaced by 10% of u); +infinity if an equilibrium lies on
+  // the path or once the sum exceeds limit.
+  double time_to_floor(double rho, double u0, const MetalWeights& mw, double du_ext, double limit) const;
   double x_e(double T) const;  // n_e / n_H
+  // log10 T(u) and, with want_T (else T may be 0), T(u) of one solve (temperature()'s); u > 0.
+  struct TLog {
+    double T, lt;
+  };
+  TLog solve_temperature(double u, bool want_T) const;
 
   CoolingParams par_;
   CoolingFunction table_;
@@ -100,6 +115,7 @@ class Cooling {
   double t_full_;         // lowest table T from which f_e = 1 (fully ionised)
   double u_floor_;
   std::vector<double> theta_knot_;  // T / mu(T) at the primordial table's knots (ascending)
+  std::vector<double> log_theta_knot_;  // their log10
 };
 
 }  // namespace isph::physics

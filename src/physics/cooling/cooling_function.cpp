@@ -132,8 +132,11 @@ MetalWeights CoolingFunction::metal_weights(double Z) const {
 
 double CoolingFunction::lambda_norm(double T, const MetalWeights& mw) const {
   if (!(T > 0)) return 0.0;
-  const double lt = std::log10(T);
-  if (lt < 4.0) return 0.0;  // no CIE cooling below 10^4 K
+  return lambda_norm_lt(std::log10(T), mw);
+}
+
+double CoolingFunction::lambda_norm_lt(double lt, const MetalWeights& mw) const {
+  if (!(lt >= 4.0)) return 0.0;  // no CIE cooling below 10^4 K
   switch (mw.mode) {
     case MetalWeights::Mode::Primordial: return std::pow(10.0, zero_.log_lambda_norm_at(lt));
     case MetalWeights::Mode::Top: return std::pow(10.0, metal_[mw.k].log_lambda_norm_at(lt));
@@ -154,6 +157,10 @@ double CoolingFunction::z_max() const { return metal_.empty() ? 0.0 : z_solar_ *
 
 double CoolingFunction::electron_fraction(double T) const {
   return zero_.ne_over_nh(T) / zero_.ne_nh.back();
+}
+
+double CoolingFunction::electron_fraction_lt(double lt) const {
+  return interp(zero_.log_t, zero_.ne_nh, std::clamp(lt, zero_.log_t.front(), zero_.log_t.back())) / zero_.ne_nh.back();
 }
 
 std::string cooling_tables_dir(const std::string& given) {

@@ -63,6 +63,8 @@ class CoolingFunction {
   // Throws isph::Error for Z < 0 or NaN (naming the value); clamps above z_max().
   double lambda_norm(double T, double Z = 0) const { return lambda_norm(T, metal_weights(Z)); }
   double lambda_norm(double T, const MetalWeights& mw) const;
+  // The same from lt = log10(T) (the cooling solver has it from its T(u) solve).
+  double lambda_norm_lt(double lt, const MetalWeights& mw) const;
   MetalWeights metal_weights(double Z) const;
   // Z inside the tables: 0 <= Z <= z_max() (Z = 0 only when no metal table was found).
   bool within_table(double Z) const;
@@ -70,6 +72,7 @@ class CoolingFunction {
   double z_max() const;
   // Ionisation: n_e / n_e(fully ionised) from the primordial table (1 above ~10^5 K).
   double electron_fraction(double T) const;
+  double electron_fraction_lt(double lt) const;  // from lt = log10(T)
   const CieTable& primordial() const { return zero_; }
   const std::vector<CieTable>& metal_tables() const { return metal_; }
   double z_solar() const { return z_solar_; }
