@@ -149,23 +149,6 @@ double Cooling::cooling_time(double rho, double u, double Z) const {
   return c > 0 ? u / c : std::numeric_limits<double>::infinity();
 }
 
-// The step solver. du/dt = F(u) = du_ext - C(u), C = Gamma_c / rho >= 0, at fixed rho and Z: an
-// autonomous scalar ODE, so the exact solution is monotone and never crosses an equilibrium
-// F = 0. It is stiff where t_cool << dt (dense gas, the thermal-instability collapse near 10^5 K).
-// Choice: sub-steps h <= eps u / |F(u)| (eps = max_relative_change, default 0.05; where du_ext
-// dominates, h <= u / (2 |F|) with h C <= eps u), each the
-// trapezoidal rule u1 = u0 + h (F(u0) + F(u1)) / 2 (second order, so 1% accuracy with a few
-// hundred sub-steps for a whole 10^8 K -> floor collapse), solved by secant iteration restricted
-// to the interval the exact solution can reach (u0 .. the floor, or u0 .. u0 + h du_ext when
-// heating), with a bracketed secant/bisection fallback. Where the trapezoidal root would cross
-// an equilibrium or the floor (h >> the local relaxation time: its amplification factor tends to
-// -1 there, it oscillates) the sub-step is backward Euler instead, which is L-stable and whose
-// root always lies on the monotone side (u1 - u0 = h F(u1) has the sign of F(u1)). So a step far
-// longer than t_cool costs a few sub-steps and lands on the floor or on the equilibrium; the
-// common case (t_cool >> dt) is one sub-step of 2-3 Lambda evaluations. Townsend's (2009) exact
-// integration was not chosen: the metallicity mixing (linear in Z below [Fe/H] = -3), mu(T) and
-// the external rate break its piecewise power law. GADGET-2/3 use one backward-Euler step (first
-// order); the trapezoidal sub-steps keep the collapse time right for every dt.
 double Cooling::time_to_floor(double rho, double u0, const MetalWeights& mw, double du_ext, double limit) const {
   constexpr double q = 0.9;
   const double inf = std::numeric_limits<double>::infinity();
@@ -184,6 +167,23 @@ double Cooling::time_to_floor(double rho, double u0, const MetalWeights& mw, dou
   return t;
 }
 
+// The step solver. du/dt = F(u) = du_ext - C(u), C = Gamma_c / rho >= 0, at fixed rho and Z: an
+// autonomous scalar ODE, so the exact solution is monotone and never crosses an equilibrium
+// F = 0. It is stiff where t_cool << dt (dense gas, the thermal-instability collapse near 10^5 K).
+// Choice: sub-steps h <= eps u / |F(u)| (eps = max_relative_change, default 0.05; where du_ext
+// dominates, h <= u / (2 |F|) with h C <= eps u), each the
+// trapezoidal rule u1 = u0 + h (F(u0) + F(u1)) / 2 (second order, so 1% accuracy with a few
+// hundred sub-steps for a whole 10^8 K -> floor collapse), solved by secant iteration restricted
+// to the interval the exact solution can reach (u0 .. the floor, or u0 .. u0 + h du_ext when
+// heating), with a bracketed secant/bisection fallback. Where the trapezoidal root would cross
+// an equilibrium or the floor (h >> the local relaxation time: its amplification factor tends to
+// -1 there, it oscillates) the sub-step is backward Euler instead, which is L-stable and whose
+// root always lies on the monotone side (u1 - u0 = h F(u1) has the sign of F(u1)). So a step far
+// longer than t_cool costs a few sub-steps and lands on the floor or on the equilibrium; the
+// common case (t_cool >> dt) is one sub-step of 2-3 Lambda evaluations. Townsend's (2009) exact
+// integration was not chosen: the metallicity mixing (linear in Z below [Fe/H] = -3), mu(T) and
+// the external rate break its piecewise power law. GADGET-2/3 use one backward-Euler step (first
+// order); the trapezoidal sub-steps keep the collapse time right for every dt.
 Cooling::Step Cooling::integrate(double rho, double u0, double Z, double du_ext, double dt) const {
   if (!(rho > 0) || !std::isfinite(rho)) throw Error("cooling: density rho = " + std::to_string(rho) + " must be positive");
   if (!std::isfinite(u0)) throw Error("cooling: internal energy u = " + std::to_string(u0) + " is not finite");
