@@ -205,7 +205,16 @@ void Simulation::close_kick(std::span<const uint32_t> active_all) {
     kick_velocity(i, kick_factor(tm, t1));
     if (i < ng) {
       const double dt = entropy_kick_factor(t0, t1);  // the step in physical time
-      p_.gas.entropy[i] = std::max(amin, p_.gas.entropy[i] + p_.gas.dentropy_dt[i] * entropy_kick_factor(tm, t1));
+      // As in open_kick, A may fall by at most half over the half step: the rate of the new force
+      // evaluation (explicit conduction of a particle much hotter than its neighbours) can exceed
+      // what the half step allows, and unclamped it drove A to the floor hydro.min_entropy = 0 in
+      // 1-9 gas particles per zoom of the default sample (gas at T = 0 in the snapshots).
+      double dA = p_.gas.dentropy_dt[i] * entropy_kick_factor(tm, t1);
+      if (dA < -0.5 * p_.gas.entropy[i]) {
+        dA = -0.5 * p_.gas.entropy[i];
+        ++entropy_clamped_;
+      }
+      p_.gas.entropy[i] = std::max(amin, p_.gas.entropy[i] + dA);
       p_.gas.entropy_pred[i] = p_.gas.entropy[i];
       p_.gas.vpx[i] = p_.vx[i];
       p_.gas.vpy[i] = p_.vy[i];

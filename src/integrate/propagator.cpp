@@ -68,8 +68,8 @@ int64_t Simulation::run() {
     if (step_criteria_[c] > 0)
       why += fmt::format("{}{} {:.1f}%", why.empty() ? "" : ", ", step_criterion_name(c),
                          100.0 * double(step_criteria_[c]) / double(std::max<uint64_t>(nsteps, 1)));
-  log_->info("particle steps: {} assigned, set by {}; {} shortened by the limiter's wake-up", nsteps,
-             why.empty() ? "-" : why, woken_steps_);
+  log_->info("particle steps: {} assigned, set by {}; {} shortened by the limiter's wake-up; {} closing kicks "
+             "limited the entropy decrease to half", nsteps, why.empty() ? "-" : why, woken_steps_, entropy_clamped_);
   return steps_here;
 }
 

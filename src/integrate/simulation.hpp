@@ -88,6 +88,7 @@ class Simulation {
   static const char* step_criterion_name(int c);
   const std::array<uint64_t, kNumStepCriteria>& step_criteria() const { return step_criteria_; }
   uint64_t woken_steps() const { return woken_steps_; }
+  uint64_t entropy_clamped() const { return entropy_clamped_; }
 
  private:
   void setup_params();
@@ -209,6 +210,7 @@ class Simulation {
   std::size_t isph_fallbacks_logged_ = 0;
   std::array<uint64_t, kNumStepCriteria> step_criteria_{};  // step_criteria()
   uint64_t woken_steps_ = 0;
+  uint64_t entropy_clamped_ = 0;  // close kicks whose entropy decrease was limited to half (kick_drift.cpp)
   bool grav_rebuild_ = true;  // next gravity evaluation builds its tree (force_assembly.cpp)
   std::size_t z_clamped_logged_ = 0;
   std::size_t h_limited_logged_ = 0;
