@@ -222,6 +222,53 @@ TEST(EngineSedov, NoConductionContinuityFormStaysBounded) {
   EXPECT_LT(end.kinetic, 0.6 * e0);
 }
 
+// hydro.alpha_initial = "max" (issue 9, the Sedov precursor): CD10 started at alpha_max leaves
+// the gas ahead of the blast at the ambient pressure. With the default start (alpha_min) the
+// first hot blobs coast out through the cold gas barely braked and conduction heats them: P up
+// to 3e4 P_amb at 1.5-1.6 R_ST on this lattice (docs/VALIDATION.md). Measured with the option:
+// max P there 1.0 P_amb, R -4.4%, E/E0 - 1 = +0.45%.
+TEST(EngineSedov, AlphaStartMaxLeavesTheGasAheadUntouched) {
+  auto cfg = testsupport::run_config(R"(
+[run]
+t_end = 0.05
+[ics]
+problem = "sedov"
+resolution = 32
+arrangement = "lattice"
+[hydro]
+alpha_initial = "max"
+[output]
+dir = "x"
+energy_interval = 0.0005
+[integrator]
+dt_max = 0.01
+)",
+                                     "sedov_32_alpha_max");
+  integrate::Simulation sim(std::move(cfg), quiet());
+  const double e0 = sim.energy().total();
+  sim.run();
+  const auto end = sim.energy();
+  const auto& p = sim.particles();
+  const double R_exact = exact::SedovSolution(5.0 / 3.0, 1.0, 1.0).shock_radius(0.05), R = shock_radius(p);
+  const double p_amb = 1e-6;
+  double p_ahead = 0;
+  int n_ahead = 0;
+  for (std::size_t i = 0; i < p.n_gas(); ++i) {
+    const double r = norm(p.pos(i) - Vec3{0.5, 0.5, 0.5}) / R_exact;
+    if (r > 1.5 && r < 1.6) {
+      p_ahead = std::max(p_ahead, p.gas.pressure[i]);
+      ++n_ahead;
+    }
+  }
+  std::printf("Sedov res 32 lattice, alpha_initial = max: max P at 1.5-1.6 R_ST = %.3g P_amb (%d particles), "
+              "R = %.4f (%.2f%%), E/E0 - 1 = %.2e\n", p_ahead / p_amb, n_ahead, R, 100 * (R / R_exact - 1),
+              end.total() / e0 - 1);
+  ASSERT_GT(n_ahead, 100);
+  EXPECT_LT(p_ahead, 10 * p_amb);
+  EXPECT_LT(std::abs(end.total() / e0 - 1), 0.005);
+  EXPECT_LT(std::abs(R / R_exact - 1), 0.05);
+}
+
 TEST(EngineConservation, MomentumToRoundingWithGlobalSteps) {
   auto cfg = testsupport::run_config(R"(
 [run]

@@ -95,6 +95,10 @@ Schema build() {
   s.add(ranged(def("hydro.alpha_min", T::Float, 0.1, "floor of the AV parameter"), 0.0, 10.0));
   s.add(ranged(def("hydro.alpha_max", T::Float, 1.5, "ceiling of the AV parameter"), 0.0, 10.0));
   s.add(ranged(def("hydro.cd10_decay", T::Float, 0.1, "CD10 decay constant l (tau = h / (2 l v_sig))"), 0.0, 10.0, true));
+  s.add(choice(def("hydro.alpha_initial", T::String, std::string("min"),
+                   "CD10 AV parameter at the start of a run: min (hydro.alpha_min) or max (hydro.alpha_max, "
+                   "decaying where nothing is compressed)"),
+               {"min", "max"}));
   s.add(def("hydro.balsara", T::Bool, true, "Balsara shear limiter f_i of eq. (20)"));
   s.add(def("hydro.conduction", T::Bool, true, "artificial conduction, eqs. (22)-(23)"));
   s.add(ranged(def("hydro.conduction_alpha", T::Float, 1.0, "alpha^C of eq. (22)"), 0.0, 10.0));

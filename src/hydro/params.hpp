@@ -64,6 +64,9 @@ struct HydroParams {
   ViscosityScheme viscosity = ViscosityScheme::CD10;
   double alpha_min = 0.1, alpha_max = 1.5;
   double cd10_decay = 0.1;           // l of tau_i = h_i / (2 l v_sig,i)
+  // CD10's alpha at the start of a run (hydro.alpha_initial): alpha_min (default) or alpha_max
+  // (then it decays where nothing is compressed; docs/VALIDATION.md, the Sedov precursor).
+  bool alpha_start_max = false;
   bool balsara = true;               // f_ij of eq. (18)-(20)
   bool conduction = true;            // eqs. (22)-(23)
   double conduction_alpha = 1.0;     // alpha^C of eq. (22)

@@ -251,7 +251,7 @@ void Simulation::start_from_ics(InitialConditions ics) {
     g.vpx[i] = p_.vx[i];
     g.vpy[i] = p_.vy[i];
     g.vpz[i] = p_.vz[i];
-    g.alpha[i] = hp_.viscosity == hydro::ViscosityScheme::Constant ? hp_.alpha_max : hp_.alpha_min;
+    g.alpha[i] = hp_.viscosity == hydro::ViscosityScheme::Constant || hp_.alpha_start_max ? hp_.alpha_max : hp_.alpha_min;
   }
   std::vector<uint32_t> all_gas(ng), all(p_.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<uint32_t>(i);
