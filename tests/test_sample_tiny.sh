@@ -68,17 +68,28 @@ else fail "hard kill"; cat "$W/hardkill.log"; fi
 
 # ---------------- B: SIGTERM after the first finished zoom run (Snakemake lets the jobs in flight finish), resume
 t0=$SECONDS
-"$SRC/scripts/run_sample.sh" "$W/b.yaml" 2 > "$W/b1.log" 2>&1 &
+setsid "$SRC/scripts/run_sample.sh" "$W/b.yaml" 2 > "$W/b1.log" 2>&1 &
 pid=$!
 while kill -0 $pid 2>/dev/null; do
   if ls "$W"/b/clusters/*/adiabatic/snap_z0.00.hdf5 >/dev/null 2>&1; then kill -TERM $pid; break; fi
   sleep 0.5
 done
+# Snakemake 7.21's SIGTERM handler (scheduler.exit_gracefully) takes the scheduler's
+# threading.Lock, which is not re-entrant: a SIGTERM that arrives while the main thread holds it
+# deadlocks Snakemake (seen once, session 9: all threads in futex waits, no job running). A user
+# then kills it hard and unlocks (README); so does the test, and the resume checks are the same.
+hung=no
+for _ in $(seq 240); do kill -0 $pid 2>/dev/null || break; sleep 0.5; done
+if kill -0 $pid 2>/dev/null; then hung=yes; kill -KILL -- -"$pid"; fi
 wait $pid
 rc=$?
+if [ $hung = yes ]; then
+  echo "note: snakemake hung 120 s after SIGTERM (the Snakemake 7.21 lock race); SIGKILLed and unlocked"
+  "$SRC/scripts/run_sample.sh" "$W/b.yaml" 1 --unlock > "$W/b_unlock.log" 2>&1 || fail "--unlock after the SIGTERM hang"
+fi
 n_done=$(ls "$W"/b/clusters/*/adiabatic/snap_z0.00.hdf5 2>/dev/null | wc -l)
 if [ $rc -ne 0 ] && [ "$n_done" -ge 1 ] && [ ! -e "$W/b/ensemble/ensemble.csv" ]; then
-  pass "run B killed (SIGTERM, exit $rc) after $n_done finished zoom run(s) ($((SECONDS - t0)) s)"
+  pass "run B killed (SIGTERM, exit $rc, hung: $hung) after $n_done finished zoom run(s) ($((SECONDS - t0)) s)"
 else fail "run B kill: exit $rc, $n_done zoom runs finished, ensemble exists: $([ -e "$W/b/ensemble/ensemble.csv" ] && echo yes || echo no)"; fi
 # nothing half-written looks finished: every snap_z0.00 has its z = 0.12 sibling and is a valid HDF5
 $PY - "$W/b" <<'PYEOF' && pass "after the kill: every finished-looking zoom output is complete" || fail "half-written output after the kill"
