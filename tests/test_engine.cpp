@@ -228,22 +228,9 @@ TEST(EngineSedov, NoConductionContinuityFormStaysBounded) {
 // to 3e4 P_amb at 1.5-1.6 R_ST on this lattice (docs/VALIDATION.md). Measured with the option:
 // max P there 1.0 P_amb, R -4.4%, E/E0 - 1 = +0.45%.
 TEST(EngineSedov, AlphaStartMaxLeavesTheGasAheadUntouched) {
-  auto cfg = testsupport::run_config(R"(
-[run]
-t_end = 0.05
-[ics]
-problem = "sedov"
-resolution = 32
-arrangement = "lattice"
-[hydro]
-alpha_initial = "max"
-[output]
-dir = "x"
-energy_interval = 0.0005
-[integrator]
-dt_max = 0.01
-)",
-                                     "sedov_32_alpha_max");
+  // The conduction-free set-up with conduction back on (the default) and examples/sedov.toml's dt_max.
+  auto cfg = testsupport::run_config(kSedovNoConduction, "sedov_32_alpha_max",
+                                     {"hydro.conduction=true", "hydro.alpha_initial=max", "integrator.dt_max=0.01"});
   integrate::Simulation sim(std::move(cfg), quiet());
   const double e0 = sim.energy().total();
   sim.run();

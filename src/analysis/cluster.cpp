@@ -21,13 +21,13 @@ Vec3 wrap_point(const Box& b, Vec3 c) {
   return c;
 }
 
-// Squared distances of all particles to c (minimum image).
 // The index range [first, last) of a zoom's boundary particles (PartType2 and 3, contiguous):
 // tens of times heavier than the high-resolution ones, they make no halo of their own.
 std::pair<std::size_t, std::size_t> boundary_range(const Particles& p) {
   return {p.offset(2), p.offset(3) + p.count_of(3)};
 }
 
+// Squared distances of all particles to c (minimum image).
 std::vector<double> dist2_all(const Particles& p, const Vec3& c) {
   std::vector<double> r2(p.size());
 #pragma omp parallel for schedule(static)

@@ -88,7 +88,6 @@ class Simulation {
   static const char* step_criterion_name(int c);
   const std::array<uint64_t, kNumStepCriteria>& step_criteria() const { return step_criteria_; }
   uint64_t woken_steps() const { return woken_steps_; }
-  uint64_t entropy_clamped() const { return entropy_clamped_; }
 
  private:
   void setup_params();

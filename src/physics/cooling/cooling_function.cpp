@@ -81,11 +81,6 @@ double CieTable::lambda_norm(double T) const {
   return std::pow(10.0, log_lambda_norm_at(lt));
 }
 
-double CieTable::ne_over_nh(double T) const {
-  const double lt = std::clamp(std::log10(std::max(T, 1e-300)), log_t.front(), log_t.back());
-  return interp(log_t, ne_nh, lt);
-}
-
 CoolingFunction::CoolingFunction(const std::string& dir, double z_solar) : z_solar_(z_solar) {
   namespace fs = std::filesystem;
   if (!(z_solar > 0 && z_solar < 1))
@@ -155,9 +150,7 @@ bool CoolingFunction::within_table(double Z) const {
 
 double CoolingFunction::z_max() const { return metal_.empty() ? 0.0 : z_solar_ * std::pow(10.0, metal_.back().fe_h); }
 
-double CoolingFunction::electron_fraction(double T) const {
-  return zero_.ne_over_nh(T) / zero_.ne_nh.back();
-}
+double CoolingFunction::electron_fraction(double T) const { return electron_fraction_lt(std::log10(std::max(T, 1e-300))); }
 
 double CoolingFunction::electron_fraction_lt(double lt) const {
   return interp(zero_.log_t, zero_.ne_nh, std::clamp(lt, zero_.log_t.front(), zero_.log_t.back())) / zero_.ne_nh.back();

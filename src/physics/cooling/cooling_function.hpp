@@ -40,8 +40,6 @@ struct CieTable {
   double lambda_norm(double T) const;
   // log10 Lambda_norm at lt = log10 T >= 4 (held at the first row below it, free-free above the last).
   double log_lambda_norm_at(double lt) const;
-  // The table's electron-to-hydrogen ratio at T (clamped to the table range).
-  double ne_over_nh(double T) const;
 };
 
 // Reads one .cie file; throws isph::InputError (file, row, reason) on malformed rows.
