@@ -77,7 +77,10 @@ Schema build() {
   s.add(req("output.dir", T::String, "output directory"));
   s.add(def("output.basename", T::String, std::string("snapshot"), "snapshot file prefix"));
   s.add(ranged(def("output.snapshot_interval", T::Float, 0.0, "time between snapshots (0: only at t_end)"), 0.0, {}));
-  s.add(ranged(def("output.energy_interval", T::Float, 0.0, "time between energy.csv rows (0: every step)"), 0.0, {}));
+  s.add(ranged(def("output.energy_interval", T::Float, -1.0,
+                   "time between energy.csv rows (0: every step; -1: at every synchronisation point, "
+                   "where all particles are active)"),
+               -1.0, {}));
   s.add(ranged(def("output.log_interval", T::Int, int64_t{1}, "steps between progress lines"), 1.0, {}));
 
   // [hydro]

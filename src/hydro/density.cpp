@@ -124,7 +124,11 @@ DensityResult density_kernel(std::size_t i, const NeighbourQuery& query,
     double hn = -1;
     if (hp.density_solver == DensitySolver::Newton && res.iterations <= hp.newton_max_iter &&
         dN > 0) {
-      hn = h - err / dN;
+      // Damped to a factor 2 per iteration: from a first guess far below the solution the few
+      // candidates in reach give a poor N'(h), and an undamped step could jump to a radius
+      // holding a large part of the box (thousands of candidates per iteration at start-up
+      // from ICs whose h was half the solution).
+      hn = std::clamp(h - err / dN, 0.5 * h, 2.0 * h);
       if (!(hn > lo && hn < hi)) hn = -1;
     }
     if (hn < 0) {  // bisection: expand until bracketed, then halve

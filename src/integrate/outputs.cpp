@@ -114,11 +114,16 @@ void Simulation::write_snapshot(int index) {
   log_->info("wrote {} (t = {:.6g})", path, meta.time);
 }
 
-void Simulation::maybe_outputs(bool force_final) {
+void Simulation::maybe_outputs(bool force_row) {
   const double t = tau();  // energy_interval is in timeline units (ln a when comoving)
   const bool at_end = ti_current_ >= timeline_.ti_end;
-  // A row at every energy_interval and always one at t_end (the final budgets).
-  if (energy_interval_ <= 0 || t >= next_energy_time_ - 1e-12 * std::max(1.0, std::abs(t)) || force_final || at_end) {
+  // A row at every energy_interval (0: every step; < 0, the default: at every synchronisation
+  // point, where every particle is active and the O(N) prediction of the gas costs nothing
+  // extra) and always one at t_end (the final budgets).
+  const bool due = energy_interval_ == 0 ||
+                   (energy_interval_ < 0 ? active_all_.size() >= p_.size()
+                                         : t >= next_energy_time_ - 1e-12 * std::max(1.0, std::abs(t)));
+  if (due || force_row || at_end) {
     predict_all_gas();
     const auto et = phases_.scope("energy log");
     energy_.write(energy());

@@ -127,6 +127,8 @@ void Simulation::setup_params() {
   // process-wide state.
   snapshot_interval_ = cfg_.get_float("output.snapshot_interval");
   energy_interval_ = cfg_.get_float("output.energy_interval");
+  if (energy_interval_ < 0 && energy_interval_ != -1.0)
+    cfg_.fail("output.energy_interval", "must be -1 (rows at synchronisation points), 0 (every step) or > 0");
   out_dir_ = cfg_.get_string("output.dir");
 }
 
@@ -306,7 +308,7 @@ void Simulation::start_from_ics(InitialConditions ics) {
                  gp_.tree.quadrupole ? "quadrupole" : "monopole");
   log_->info("timeline: t = {} .. {}, dt_max = {:.6g}, {} bins", timeline_.t_begin, t_end,
                timeline_.dt_max, timeline_.max_bins);
-  maybe_outputs(false);
+  maybe_outputs(true);  // the row at the start (and the snapshot, if due)
 }
 
 void Simulation::start_from_restart(Particles p, const SnapshotMeta& meta) {

@@ -119,7 +119,7 @@ class Simulation {
   void shorten_step(uint32_t j, int bin);  // an inactive gas particle's step ends at the next boundary of bin
   double particle_timestep(std::size_t i, int* criterion = nullptr) const;
   void write_snapshot(int index);
-  void maybe_outputs(bool force_final);
+  void maybe_outputs(bool force_row);  // force_row: an energy row now, whatever the interval
   void log_progress(std::size_t n_active, double dt);
 
   // Comoving integration (cosmology.comoving): timeline variable tau = ln a; positions comoving,
