@@ -12,6 +12,7 @@
 #include <random>
 
 #include "hydro/gradients/integral.hpp"
+#include "hydro/pass.hpp"
 #include "hydro/gradients/standard.hpp"
 #include "hydro/hydro.hpp"
 #include "support/brute_neighbours.hpp"
@@ -223,6 +224,56 @@ TEST(HydroDensity, TreeSearchEqualsBruteForce) {
           }
           omp_set_num_threads(nt);
         }
+      }
+    }
+  }
+}
+
+// The simulation's one search per force evaluation (hydro/pass.hpp: candidate_lists, the density
+// from those candidates, the lists cut out of them) against the density's own search followed by
+// the symmetric search: the same h, rho, omega and the same lists, on a lattice with a spacing
+// jump (equal masses, density ratio 3) in a periodic and an open box, for all particles and a
+// subset; with first guesses 3x too small the solutions re-query and the lists are searched again.
+TEST(HydroPass, OneSearchServesDensityAndLists) {
+  for (bool periodic : {true, false}) {
+    Particles base = make_lattice(12, periodic, 0.2, 17);
+    for (std::size_t i = 0; i < base.n_gas(); ++i)  // spacing x 0.5 on the left, x 1.5 on the right
+      base.x[i] = base.x[i] < 0.5 ? 0.5 * base.x[i] : 0.25 + 1.5 * (base.x[i] - 0.5);
+    HydroParams hp = base_params();
+    {
+      HydroStats s0;
+      compute_density(base, brute(base), all_gas(base), hp, s0);
+    }
+    std::vector<uint32_t> subset;
+    for (uint32_t i = 0; i < base.n_gas(); i += 5) subset.push_back(i);
+    for (double f : {1.0, 1.0 / 3.0}) {
+      for (bool all : {true, false}) {
+        Particles a = base;
+        for (auto& h : a.gas.h) h *= f;
+        Particles b = a;
+        const std::vector<uint32_t> act = all ? all_gas(a) : subset;
+        tree::Octree ta, tb;
+        ta.build(a.x.data(), a.y.data(), a.z.data(), a.n_gas(), a.box);
+        tb.build(b.x.data(), b.y.data(), b.z.data(), b.n_gas(), b.box);
+        HydroStats sa, sb;
+        std::vector<double> ra, rb;
+        compute_density(a, ta, act, hp, sa);
+        const tree::NeighbourList la = symmetric_neighbour_lists(ta, a, act, hp, ra);
+        const tree::NeighbourList cand = candidate_lists(tb, b, act, hp, rb);
+        compute_density(b, tb, cand, act, hp, sb);
+        const bool complete = sb.requeries == 0;
+        EXPECT_EQ(complete, f == 1.0) << "periodic " << periodic;
+        const tree::NeighbourList lb = symmetric_lists_from_candidates(tb, b, act, hp, rb, cand, complete);
+        for (std::size_t i = 0; i < a.n_gas(); ++i) {
+          ASSERT_NEAR(b.gas.h[i], a.gas.h[i], 1e-14 * a.gas.h[i]) << "i " << i << " periodic " << periodic;
+          ASSERT_NEAR(b.gas.rho[i], a.gas.rho[i], 1e-13 * a.gas.rho[i]);
+          ASSERT_NEAR(b.gas.omega[i], a.gas.omega[i], 1e-12);
+        }
+        EXPECT_EQ(sb.density_iterations, sa.density_iterations);
+        ASSERT_EQ(lb.offset, la.offset) << "periodic " << periodic << " f " << f << " all " << all;
+        ASSERT_EQ(lb.index, la.index);
+        EXPECT_EQ(rb, ra);
+        if (complete) EXPECT_GT(cand.index.size(), la.index.size());
       }
     }
   }

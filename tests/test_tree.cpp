@@ -540,6 +540,44 @@ TEST(Octree, GatherVisitorEqualsGatherLists) {
   }
 }
 
+// The cut of symmetric lists out of a larger symmetric search (hydro's one search per force
+// evaluation): the same sets in the same order as a direct search with the smaller radii, and
+// brute force, with per-point bounds 1-1.3x the radii, in a clustered open box and a periodic
+// one, for all points and a subset.
+TEST(Octree, RestrictedSymmetricListsEqualDirectSearch) {
+  for (bool periodic : {true, false}) {
+    const Box b = make_box({1, 1, 1}, periodic, periodic, periodic);
+    Points p = periodic ? uniform(20000, b, 41) : plummer(6000, b, {0.5, 0.5, 0.5}, 0.1, 42);
+    const auto r = radii(p.size(), radius_for(40, p.size(), 1.0), 0.3, 33);
+    std::vector<double> big(r);
+    std::mt19937_64 g(7);
+    std::uniform_real_distribution<double> u(1.0, 1.3);
+    for (double& x : big) x *= u(g);
+    std::vector<uint32_t> subset;
+    for (uint32_t i = 0; i < p.size(); i += 3) subset.push_back(i);
+    Octree t;
+    t.build(p.x.data(), p.y.data(), p.z.data(), p.size(), b);
+    for (bool all : {true, false}) {
+      const std::span<const uint32_t> targets = all ? std::span<const uint32_t>() : subset;
+      t.set_radii(big.data());
+      const NeighbourList cand = build_symmetric_lists(t, big.data(), targets);
+      t.set_radii(r.data());
+      const NeighbourList ref = build_symmetric_lists(t, r.data(), targets);
+      const NeighbourList cut = restrict_symmetric_lists(t, cand, r.data(), targets);
+      ASSERT_EQ(cut.offset, ref.offset);
+      ASSERT_EQ(cut.index, ref.index);
+      std::size_t extra = cand.index.size() - ref.index.size();
+      EXPECT_GT(extra, ref.index.size() / 5);  // the candidates were a real superset
+      for (std::size_t k = 0; k < cut.size(); k += 997) {
+        const std::size_t i = all ? k : targets[k];
+        const auto c = cut.of(k);
+        ASSERT_EQ(std::vector<uint32_t>(c.begin(), c.end()), brute_sym(p, b, p.at(i), r[i], r));
+      }
+    }
+    EXPECT_THROW(restrict_symmetric_lists(t, NeighbourList{}, r.data(), subset), isph::Error);
+  }
+}
+
 TEST(Octree, VisitorGivesMinimumImageSeparation) {
   const Box b = make_box({1, 2, 1}, true, true, true);
   Points p = uniform(2000, b, 22);

@@ -151,8 +151,9 @@ DensityResult density_kernel(std::size_t i, const NeighbourQuery& query,
 // targets, vectorised leaf scans) instead of one walk per particle.
 template <class K>
 void density_loop(Particles& p, const NeighbourQuery& query, const tree::Octree* tree,
-                  std::span<const uint32_t> active, const HydroParams& hp, HydroStats& stats,
-                  const Expansion& ex, DensityUpdate mode, std::span<double> summation) {
+                  const tree::NeighbourList* candidates, std::span<const uint32_t> active,
+                  const HydroParams& hp, HydroStats& stats, const Expansion& ex, DensityUpdate mode,
+                  std::span<double> summation) {
   const bool keep_rho = mode == DensityUpdate::SmoothingLength;
   if (!summation.empty() && summation.size() < p.n_gas())
     throw std::invalid_argument("compute_density: the summation output needs one entry per gas particle");
@@ -202,7 +203,15 @@ void density_loop(Particles& p, const NeighbourQuery& query, const tree::Octree*
     P[i] = A[i] * std::pow(rho[i], gamma);
     cs[i] = cfac * std::sqrt(gamma * P[i] / rho[i]);
   };
-  if (tree) {
+  if (candidates) {
+    // Candidates within at least each target's first query radius (candidate_lists).
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(na);
+#pragma omp parallel for schedule(dynamic, 64)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+      const std::span<const uint32_t> nb = candidates->of(static_cast<std::size_t>(k));
+      solve(static_cast<std::size_t>(k), &nb);
+    }
+  } else if (tree) {
     // Query radii by point index (only the targets' entries are read).
     std::vector<double> rq(ng);
     for (uint32_t i : active) rq[i] = first_query_radius<K>(guess(i), h_lo, h_hi, hp);
@@ -242,7 +251,7 @@ void compute_density(Particles& p, const NeighbourQuery& query, std::span<const 
     if (i >= p.n_gas()) throw std::out_of_range("compute_density: active index is not gas");
   p.gas.ensure_density_fields();
   kernels::with_kernel(hp.kernel, [&](auto k) {
-    density_loop<decltype(k)>(p, query, nullptr, active, hp, stats, ex, mode, summation);
+    density_loop<decltype(k)>(p, query, nullptr, nullptr, active, hp, stats, ex, mode, summation);
   });
 }
 
@@ -258,8 +267,33 @@ void compute_density(Particles& p, const tree::Octree& gas_tree, std::span<const
     gas_tree.query_radius(c, r, out);
   };
   kernels::with_kernel(hp.kernel, [&](auto k) {
-    density_loop<decltype(k)>(p, q, &gas_tree, active, hp, stats, ex, mode, summation);
+    density_loop<decltype(k)>(p, q, &gas_tree, nullptr, active, hp, stats, ex, mode, summation);
   });
+}
+
+void compute_density(Particles& p, const tree::Octree& gas_tree, const tree::NeighbourList& candidates,
+                     std::span<const uint32_t> active, const HydroParams& hp, HydroStats& stats,
+                     const Expansion& ex, DensityUpdate mode, std::span<double> summation) {
+  for (uint32_t i : active)
+    if (i >= p.n_gas() || !(p.gas.h[i] > 0))
+      throw std::out_of_range("compute_density: an active index is not gas, or has no h > 0 for its candidates");
+  if (gas_tree.size() != p.n_gas() || gas_tree.x() != p.x.data())
+    throw std::invalid_argument("compute_density: the tree is not built over this particle set's gas");
+  if (candidates.size() != active.size())
+    throw std::invalid_argument("compute_density: one candidate list per active particle is needed");
+  p.gas.ensure_density_fields();
+  const NeighbourQuery q = [&gas_tree](const Vec3& c, double r, std::vector<uint32_t>& out) {
+    gas_tree.query_radius(c, r, out);
+  };
+  kernels::with_kernel(hp.kernel, [&](auto k) {
+    density_loop<decltype(k)>(p, q, &gas_tree, &candidates, active, hp, stats, ex, mode, summation);
+  });
+}
+
+double density_query_radius(double h, const Box& box, const HydroParams& hp) {
+  const double h_hi = max_smoothing_length(box, hp);
+  const double h_lo = std::max(hp.h_min, 0.0) > 0 ? hp.h_min : std::numeric_limits<double>::min();
+  return kernels::with_kernel(hp.kernel, [&](auto k) { return first_query_radius<decltype(k)>(h, h_lo, h_hi, hp); });
 }
 
 double max_smoothing_length(const Box& box, const HydroParams& hp) {

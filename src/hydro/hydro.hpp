@@ -31,6 +31,8 @@ struct HydroStats {
   int density_iterations_max = 0;
   std::size_t bisection_fallbacks = 0;  // particles where Newton left the bracket / stalled
   std::size_t requeries = 0;            // neighbour re-queries because h outgrew the query radius
+  std::size_t list_searches = 0;        // force evaluations whose lists came from the candidates...
+  std::size_t list_searches_repeated = 0;  // ...or, after a re-query, from a second search
   std::size_t h_limited = 0;            // h clamped to a limit or not converged in max_iter
   std::size_t isph_fallbacks = 0;       // ill-conditioned tau: kernel gradient used (eq. 9)
   std::size_t continuity_resets = 0;    // continuity rho put back within a factor of the summation rho
@@ -62,6 +64,16 @@ void compute_density(Particles& p, const tree::Octree& gas_tree, std::span<const
 void compute_density(Particles& p, const NeighbourQuery& query, std::span<const uint32_t> active,
                      const HydroParams& hp, HydroStats& stats, const Expansion& ex = {},
                      DensityUpdate mode = DensityUpdate::Summation, std::span<double> summation = {});
+// The same, with the first candidates of active[k] given as list k of `candidates` (every j
+// within at least density_query_radius(h_i) of i, sorted by index: hydro::candidate_lists);
+// needs h_i > 0. A solution that outgrows that radius searches the tree again (stats.requeries).
+void compute_density(Particles& p, const tree::Octree& gas_tree, const tree::NeighbourList& candidates,
+                     std::span<const uint32_t> active, const HydroParams& hp, HydroStats& stats,
+                     const Expansion& ex = {}, DensityUpdate mode = DensityUpdate::Summation,
+                     std::span<double> summation = {});
+// The radius within which eq. (2)'s solver wants the candidates of a particle whose first guess
+// is h: margin x zeta x h (hydro.query_margin), h within the solver's limits.
+double density_query_radius(double h, const Box& box, const HydroParams& hp);
 
 // Eqs. (9), (14), (15), (20): list k of `nl` belongs to active[k] and must be symmetric
 // (j with |x_ij| < max(zeta h_i, zeta h_j)). Integral scheme: C = tau^-1 (tau rescaled by

@@ -96,7 +96,7 @@ struct HydroParams {
   DensitySolver density_solver = DensitySolver::Newton;
   int newton_max_iter = 20;          // then bisection on the bracket
   int max_iter = 200;                // total iterations before giving up (counted as h_limited)
-  double query_margin = 1.1;         // neighbour query radius = margin * zeta * h (1.2 until session 7:
+  double query_margin = 1.05;        // neighbour query radius = margin * zeta * h (1.2 until session 7:
                                      // 1.1 examines 20% fewer candidates, re-queries stay rare)
   double h_min = 0.0;                // limits on h (h_max also capped by the periodic box)
   double h_max = std::numeric_limits<double>::infinity();

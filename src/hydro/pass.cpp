@@ -22,6 +22,30 @@ tree::NeighbourList symmetric_neighbour_lists(tree::Octree& gas_tree, const Part
   return tree::build_symmetric_lists(gas_tree, radii.data(), active);
 }
 
+tree::NeighbourList candidate_lists(tree::Octree& gas_tree, const Particles& p, std::span<const uint32_t> active,
+                                    const HydroParams& hp, std::vector<double>& radii) {
+  const std::size_t ng = p.n_gas();
+  const double zeta = kernel_support(hp);
+  radii.resize(ng);
+  for (std::size_t i = 0; i < ng; ++i) radii[i] = zeta * p.gas.h[i];
+  for (uint32_t i : active) radii[i] = density_query_radius(p.gas.h[i], p.box, hp);
+  gas_tree.set_radii(radii.data());
+  return tree::build_symmetric_lists(gas_tree, radii.data(), active);
+}
+
+tree::NeighbourList symmetric_lists_from_candidates(tree::Octree& gas_tree, const Particles& p,
+                                                    std::span<const uint32_t> active, const HydroParams& hp,
+                                                    std::vector<double>& radii,
+                                                    const tree::NeighbourList& candidates, bool complete) {
+  if (!complete) return symmetric_neighbour_lists(gas_tree, p, active, hp, radii);
+  const std::size_t ng = p.n_gas();
+  const double zeta = kernel_support(hp);
+  radii.resize(ng);
+  for (std::size_t i = 0; i < ng; ++i) radii[i] = zeta * p.gas.h[i];
+  gas_tree.set_radii(radii.data());
+  return tree::restrict_symmetric_lists(gas_tree, candidates, radii.data(), active);
+}
+
 tree::NeighbourList gas_pass_to_gradients(Particles& p, tree::Octree& gas_tree, const HydroParams& hp,
                                           HydroStats& stats, bool density) {
   const std::size_t n = p.n_gas();

@@ -27,6 +27,22 @@ tree::NeighbourList symmetric_neighbour_lists(tree::Octree& gas_tree, const Part
                                               std::span<const uint32_t> active, const HydroParams& hp,
                                               std::vector<double>& radii);
 
+// The simulation's search of one force evaluation: one tree search serves eq. (2)'s solver and
+// the symmetric lists (a search per target each cost ~1 us per update in a developed Sedov blast).
+// candidate_lists: radii[i] = density_query_radius(h_i) for the active particles (their first
+// guess h_i > 0) and zeta h_j for the others, set on the tree, and the symmetric lists within
+// them: they hold every gather set the solver starts from and, while no solution outgrows its
+// first radius, every final symmetric list. Then compute_density(p, tree, candidates, ...), and
+// symmetric_lists_from_candidates: radii = zeta h, the lists cut out of the candidates
+// (complete = no re-query happened in that density pass; else searched again). The lists are
+// the same sets, in the same order, as symmetric_neighbour_lists gives after compute_density.
+tree::NeighbourList candidate_lists(tree::Octree& gas_tree, const Particles& p, std::span<const uint32_t> active,
+                                    const HydroParams& hp, std::vector<double>& radii);
+tree::NeighbourList symmetric_lists_from_candidates(tree::Octree& gas_tree, const Particles& p,
+                                                    std::span<const uint32_t> active, const HydroParams& hp,
+                                                    std::vector<double>& radii,
+                                                    const tree::NeighbourList& candidates, bool complete);
+
 // The pass up to the gradients for every gas particle at the stored positions and velocities
 // (the analysis of a snapshot): predicted state = stored state, tree, density (eqs. 1-4) when
 // `density` is set (else the stored h and rho are kept), lists, gradients. Returns the lists

@@ -35,19 +35,29 @@ void Simulation::compute_forces(std::span<const uint32_t> active_gas,
       gas_tree_updates_ += active_gas.size();
     }
     predict_gas(active_gas);  // the targets' predicted A enters their pressure
+    // One tree search for eq. (2) and the symmetric lists (hydro/pass.hpp: candidate_lists).
+    tree::NeighbourList& cand = cand_;
+    {
+      const auto t = phases_.scope("neighbour lists");
+      cand = hydro::candidate_lists(gas_tree_, p_, active_gas, hp_, radii_);
+    }
+    const std::size_t requeries = hstats_.requeries;
     {
       const auto t = phases_.scope("density");
       // hydro.isph_momentum = "continuity": rho is the continuity equation's (predicted to now
       // by predict_gas, completed by close_kick); eq. (2) sets h only.
       const bool cont = hp_.continuity_density();
       if (cont) rho_sum_.resize(ng);
-      hydro::compute_density(p_, gas_tree_, active_gas, hp_, hstats_, ex,
+      hydro::compute_density(p_, gas_tree_, cand, active_gas, hp_, hstats_, ex,
                              cont ? hydro::DensityUpdate::SmoothingLength : hydro::DensityUpdate::Summation,
                              cont ? std::span<double>(rho_sum_) : std::span<double>());
     }
     {
       const auto t = phases_.scope("neighbour lists");
-      nl_ = hydro::symmetric_neighbour_lists(gas_tree_, p_, active_gas, hp_, radii_);
+      const bool complete = hstats_.requeries == requeries;
+      nl_ = hydro::symmetric_lists_from_candidates(gas_tree_, p_, active_gas, hp_, radii_, cand, complete);
+      ++hstats_.list_searches;
+      if (!complete) ++hstats_.list_searches_repeated;
       nl_owner_.assign(active_gas.begin(), active_gas.end());
     }
     {

@@ -71,10 +71,12 @@ int64_t Simulation::run() {
   log_->info("particle steps: {} assigned, set by {}; {} shortened by the limiter's wake-up; {} closing kicks "
              "limited the entropy decrease to half", nsteps, why.empty() ? "-" : why, woken_steps_, entropy_clamped_);
   log_->info("smoothing lengths (eq. 2): {} solutions, {:.2f} iterations each (max {}), {} bisections, {} neighbour "
-             "re-queries, {:.1f} candidate pairs per iteration", hstats_.density_particles,
+             "re-queries, {:.1f} candidate pairs per iteration; {} of {} force evaluations searched the lists "
+             "again after a re-query", hstats_.density_particles,
              hstats_.density_iterations_mean(), hstats_.density_iterations_max, hstats_.bisection_fallbacks,
              hstats_.requeries,
-             double(hstats_.pairs_density) / double(std::max<std::size_t>(hstats_.density_iterations, 1)));
+             double(hstats_.pairs_density) / double(std::max<std::size_t>(hstats_.density_iterations, 1)),
+             hstats_.list_searches_repeated, hstats_.list_searches);
   return steps_here;
 }
 

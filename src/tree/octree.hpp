@@ -187,6 +187,13 @@ NeighbourList build_symmetric_lists(const Octree& tree, const double* radius,
 // |x_j - x_i| < radius[i], i = targets[k], sorted by index (the same set and order as
 // build_gather_lists). Runs its own OpenMP loop over groups of nearby targets (one tree walk per
 // group); fn is called concurrently from several threads and must only write per-k results.
+// The symmetric lists within radius (|x_ij| < max(radius_i, radius_j)) cut out of candidate
+// lists that contain them (list k for targets[k]; targets empty: every point), e.g. the lists of
+// a symmetric search with radii that bound these from above. Same minimum image and test as the
+// tree searches; the order of each list is kept.
+NeighbourList restrict_symmetric_lists(const Octree& tree, const NeighbourList& candidates,
+                                       const double* radius, std::span<const uint32_t> targets);
+
 using GatherVisitor = std::function<void(std::size_t k, std::span<const uint32_t> nbrs)>;
 void for_each_gather_list(const Octree& tree, const double* radius,
                           std::span<const uint32_t> targets, const GatherVisitor& fn);
