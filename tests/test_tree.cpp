@@ -436,6 +436,41 @@ TEST(Octree, RefitAfterDrift) {
   }
 }
 
+// The rebuild measure of the driver: 1 after a build, the growth of the summed leaf edges after
+// refits of moved points (a small random drift grows them; a uniform translation of all points
+// does not), +inf once a point wraps across a periodic face (its leaf then spans the box).
+TEST(Octree, LeafGrowthMeasuresTheRefittedTree) {
+  const Box b = make_box({1, 1, 1}, true, true, true);
+  Points p = uniform(8000, b, 61);
+  p.permute(morton_order(p.x.data(), p.y.data(), p.z.data(), p.size(), b));
+  for (std::size_t i = 0; i < p.size(); ++i)  // keep clear of the faces for the first two checks
+    p.x[i] = 0.1 + 0.8 * p.x[i];
+  Octree t;
+  t.build(p.x.data(), p.y.data(), p.z.data(), p.size(), b);
+  EXPECT_EQ(t.leaf_growth(), 1.0);
+  for (double& x : p.x) x += 0.05;
+  t.refit();
+  EXPECT_NEAR(t.leaf_growth(), 1.0, 1e-9);
+  std::mt19937_64 g(62);
+  std::normal_distribution<double> nd(0, 0.03);  // about half a leaf's width
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.y[i] = std::clamp(p.y[i] + nd(g), 0.0, 0.999999);
+    p.z[i] = std::clamp(p.z[i] + nd(g), 0.0, 0.999999);
+  }
+  t.refit();
+  const double grown = t.leaf_growth();
+  EXPECT_GT(grown, 1.2);
+  EXPECT_LT(grown, 10.0);
+  std::size_t edge = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (p.x[i] > p.x[edge]) edge = i;
+  p.x[edge] = 1e-3;  // crossed the face at x = 1
+  t.refit();
+  EXPECT_TRUE(std::isinf(t.leaf_growth()));
+  t.build(p.x.data(), p.y.data(), p.z.data(), p.size(), b);
+  EXPECT_EQ(t.leaf_growth(), 1.0);
+}
+
 TEST(Octree, RadiusLimitThrows) {
   const Box b = make_box({1, 0.6, 2}, true, true, false);
   Points p = uniform(500, b, 19);

@@ -7,6 +7,28 @@
 
 namespace isph::integrate {
 
+void Simulation::update_gas_tree() {
+  // The gas tree at the current positions: refitted (node bounds of the old topology, O(N) but
+  // ~10x cheaper than a build of unsorted points), and rebuilt (Morton keys, sort, topology) only
+  // after a reorder or once the refitted leaves have grown by kTreeRebuildGrowth (or a point
+  // wrapped across a periodic face): grown leaves make every search scan more candidates. A
+  // rebuild every N/10 updates, as GADGET-2's TreeDomainUpdateFrequency, cost 5 s of 61 in the
+  // 64^3 Sedov run (docs/BENCHMARKS.md, session 11). Neighbour sets and their order (sorted by
+  // index) do not depend on the topology, so this changes the cost only, never a result.
+  const std::size_t ng = p_.n_gas();
+  if (gas_tree_valid_ && gas_tree_.x() == p_.x.data()) {
+    gas_tree_.refit();
+    if (!(gas_tree_.leaf_growth() > kTreeRebuildGrowth)) {
+      gas_tree_tick_ = ti_current_;
+      return;
+    }
+  }
+  gas_tree_.build(p_.x.data(), p_.y.data(), p_.z.data(), ng, p_.box);
+  gas_tree_valid_ = true;
+  ++gas_tree_builds_;
+  gas_tree_tick_ = ti_current_;
+}
+
 void Simulation::compute_forces(std::span<const uint32_t> active_gas,
                                 std::span<const uint32_t> active_all) {
   const std::size_t ng = p_.n_gas();
@@ -19,20 +41,7 @@ void Simulation::compute_forces(std::span<const uint32_t> active_gas,
   if (ng > 0 && !active_gas.empty()) {
     {
       const auto t = phases_.scope("tree");
-      // Rebuild (Morton keys, sort, topology) only after a reorder or once the gas updated since
-      // the last build exceeds a tenth of it (as GADGET-2's TreeDomainUpdateFrequency); otherwise
-      // refit the node bounds of the existing topology to the drifted positions, O(N) but ~10x
-      // cheaper than a build of unsorted points. Neighbour sets and their order (sorted by index)
-      // do not depend on the topology, so this changes the cost only, never a result.
-      if (!gas_tree_valid_ || gas_tree_updates_ >= ng / 10 || gas_tree_.x() != p_.x.data()) {
-        gas_tree_.build(p_.x.data(), p_.y.data(), p_.z.data(), ng, p_.box);
-        gas_tree_valid_ = true;
-        gas_tree_updates_ = 0;
-      } else {
-        gas_tree_.refit();
-      }
-      gas_tree_tick_ = ti_current_;
-      gas_tree_updates_ += active_gas.size();
+      update_gas_tree();
     }
     predict_gas(active_gas);  // the targets' predicted A enters their pressure
     // One tree search for eq. (2) and the symmetric lists (hydro/pass.hpp: candidate_lists).

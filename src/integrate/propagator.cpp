@@ -77,6 +77,7 @@ int64_t Simulation::run() {
              hstats_.requeries,
              double(hstats_.pairs_density) / double(std::max<std::size_t>(hstats_.density_iterations, 1)),
              hstats_.list_searches_repeated, hstats_.list_searches);
+  log_->info("gas tree: {} builds in {} steps (refitted in between)", gas_tree_builds_, steps_here);
   return steps_here;
 }
 

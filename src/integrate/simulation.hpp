@@ -106,6 +106,7 @@ class Simulation {
   void wake_heated();           // sources.cpp: shorter steps for inactive gas heated by feedback
   void log_hydro_warnings();
   void compute_forces(std::span<const uint32_t> active_gas, std::span<const uint32_t> active_all);
+  void update_gas_tree();  // refit, or rebuild once the leaves have grown (force_assembly.cpp)
   void open_kick();
   int64_t drift_to_next();  // positions of all, h of the gas; the rest on demand:
   void predict_gas(std::span<const uint32_t> idx);  // predicted gas state at now (no duplicates in idx)
@@ -182,7 +183,8 @@ class Simulation {
   std::vector<double> rho_sum_;       // eq. (1)'s rho of the active gas (continuity form)
   std::size_t continuity_resets_logged_ = 0;
   bool gas_tree_valid_ = false;        // gas_tree_ built over the current order (else rebuild)
-  std::size_t gas_tree_updates_ = 0;   // gas particles updated since the last build
+  std::size_t gas_tree_builds_ = 0;    // builds of the gas tree (the rest were refits)
+  static constexpr double kTreeRebuildGrowth = 1.15;  // leaf growth that triggers a rebuild
   std::vector<int> pos_in_list_, need_;  // assign_time_steps scratch, -1 between calls
   std::vector<uint32_t> woken_;          // gas whose need_ entry is set
   std::vector<int64_t> ti_pred_;         // tick of each gas particle's predicted state (vp, A, rho, P, c)

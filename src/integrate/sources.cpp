@@ -45,17 +45,7 @@ void Simulation::apply_sources() {
   for (std::size_t k = 0; k < nl_owner_.size(); ++k) pos_in_list_[nl_owner_[k]] = static_cast<int>(k);
   s.lists = &nl_;
   s.list_of = pos_in_list_;
-  if (!stars.empty() && ng > 0 && gas_tree_tick_ != ti_current_) {
-    // No gas was active this step: the tree still holds older positions.
-    if (!gas_tree_valid_ || gas_tree_.x() != p_.x.data()) {
-      gas_tree_.build(p_.x.data(), p_.y.data(), p_.z.data(), ng, p_.box);
-      gas_tree_valid_ = true;
-      gas_tree_updates_ = 0;
-    } else {
-      gas_tree_.refit();
-    }
-    gas_tree_tick_ = ti_current_;
-  }
+  if (!stars.empty() && ng > 0 && gas_tree_tick_ != ti_current_) update_gas_tree();  // no gas was active this step
   s.gas_tree = &gas_tree_;
   s.predict = [this](std::span<const uint32_t> idx) { predict_gas(idx); };
   pending_ = sources_->apply(p_, s);

@@ -208,6 +208,7 @@ void Octree::build(const double* x, const double* y, const double* z, std::size_
     for (int32_t j = c - 1; j >= c0; --j) work.push_back({j, level + 1});
   }
   refit_bounds();
+  built_extent_ = leaf_extent_;
 }
 
 void Octree::copy_to_tree_order() {
@@ -235,7 +236,11 @@ void Octree::copy_to_tree_order() {
 void Octree::refit_bounds() {
   const int64_t nn = int64_t(nodes_.size());
   Node* nd = nodes_.data();
-#pragma omp parallel for schedule(static) if (nn > 4096)
+  // The quality measure (leaf_growth): the summed edge lengths of the leaf boxes; a leaf wider
+  // than half a periodic length holds a point that wrapped to the far side of the box.
+  double ext = 0;
+  bool wrapped = false;
+#pragma omp parallel for schedule(static) if (nn > 4096) reduction(+ : ext) reduction(|| : wrapped)
   for (int64_t a = 0; a < nn; ++a) {
     Node& q = nd[a];
     if (q.child >= 0) continue;
@@ -250,7 +255,10 @@ void Octree::refit_bounds() {
     }
     q.lo = {lx, ly, lz};
     q.hi = {hx, hy, hz};
+    ext += (hx - lx) + (hy - ly) + (hz - lz);
+    wrapped = wrapped || hx - lx > hl_[0] || hy - ly > hl_[1] || hz - lz > hl_[2];
   }
+  leaf_extent_ = wrapped ? std::numeric_limits<double>::infinity() : ext;
   // Children have larger indices than their parent: a reverse sweep is bottom-up.
   for (int64_t a = nn - 1; a >= 0; --a) {
     Node& q = nd[a];

@@ -47,6 +47,12 @@ class Octree {
              int leaf_size = 32);
   // Recomputes bounding boxes (and r_max) bottom-up for moved points, keeping the topology.
   void refit();
+  // How much the leaves have grown through refits since the build: their summed box edges over
+  // those at the build (1 just after a build; +inf once a point wrapped across a periodic face,
+  // which makes its leaf span the box). Searches cost more as it grows; a rebuild resets it.
+  double leaf_growth() const {
+    return built_extent_ > 0 ? leaf_extent_ / built_extent_ : (leaf_extent_ > 0 ? leaf_extent_ : 1.0);
+  }
   // Per-point search radii (e.g. zeta*h_j), stored as pointer, for symmetric queries; refits r_max.
   void set_radii(const double* r);
 
@@ -98,6 +104,7 @@ class Octree {
   double hl_[3] = {0, 0, 0};   // half periodic length (+inf if open)
   double gl_[3] = {0, 0, 0};   // periodic length for node distances (+inf if open)
   double max_radius_ = std::numeric_limits<double>::infinity();
+  double leaf_extent_ = 0, built_extent_ = 0;  // summed leaf box edges: now, at the build
 
   void copy_to_tree_order();
   void refit_bounds();
