@@ -127,6 +127,56 @@ TEST(HydroDensity, UniformLattice) {
   EXPECT_EQ(st.h_limited, 0u);
 }
 
+// Eq. (2) with unequal masses (hydro.smoothing_length): on a disordered lattice of equal masses
+// the neighbour-number and mass forms give the same h; a particle left with 0.3 of its
+// neighbours' mass (as after spawning stars) keeps about their h and the ambient density with the
+// neighbour-number form (checked against the brute-force number of neighbours,
+// (4 pi/3)(2h)^3 sum_j W_ij), while the mass form shrinks its h (in session 10's star-forming
+// cluster, with two close neighbours, until its own term was 86% of rho and rho 130x ambient).
+TEST(HydroDensity, LightParticleKeepsItsNeighbours) {
+  Particles base = make_lattice(10, true, 0.3, 23);
+  HydroParams hn = base_params(), hm = base_params();
+  hm.h_rule = SmoothingLengthRule::Mass;
+  {
+    Particles a = base, b = base;
+    HydroStats sa, sb;
+    compute_density(a, brute(a), all_gas(a), hn, sa);
+    compute_density(b, brute(b), all_gas(b), hm, sb);
+    for (std::size_t i = 0; i < a.n_gas(); ++i) {
+      ASSERT_NEAR(a.gas.h[i], b.gas.h[i], 1e-9 * b.gas.h[i]);
+      ASSERT_NEAR(a.gas.rho[i], b.gas.rho[i], 1e-9 * b.gas.rho[i]);
+    }
+  }
+  const std::size_t light = 555;
+  base.mass[light] *= 0.2;
+  Particles a = base, b = base;
+  HydroStats sa, sb;
+  compute_density(a, brute(a), all_gas(a), hn, sa);
+  compute_density(b, brute(b), all_gas(b), hm, sb);
+  double h_nb = 0;  // the mean h of the light particle's neighbours
+  int n_nb = 0;
+  double count = 0;  // (4 pi/3)(2h)^3 sum_j W_ij of the light particle, by brute force
+  for (std::size_t j = 0; j < a.n_gas(); ++j) {
+    const double r = norm(a.box.separation(a.pos(j), a.pos(light)));
+    count += kernels::W<kernels::M4>(r, a.gas.h[light]);
+    if (j != light && r < 2 * a.gas.h[light]) {
+      h_nb += a.gas.h[j];
+      ++n_nb;
+    }
+  }
+  const double R = 2 * a.gas.h[light];
+  count *= 4.0 * std::numbers::pi / 3.0 * R * R * R;
+  h_nb /= n_nb;
+  std::printf("light particle: h / neighbours' h = %.3f (number form), %.3f (mass form); rho = %.3f, "
+              "%.3f (ambient 1); N = %.2f\n", a.gas.h[light] / h_nb, b.gas.h[light] / h_nb, a.gas.rho[light],
+              b.gas.rho[light], count);
+  EXPECT_NEAR(count, hn.neighbours, 1.01 * hn.neighbour_tolerance * hn.neighbours);
+  EXPECT_NEAR(a.gas.h[light] / h_nb, 1.0, 0.1);
+  // Its own term is 0.2 of a neighbour's: the sum of eq. (1) is ~1/4 low, as for any light particle.
+  EXPECT_NEAR(a.gas.rho[light], 0.8, 0.1);
+  EXPECT_LT(b.gas.h[light] / h_nb, 0.75);  // the mass form's h shrinks (for contrast)
+}
+
 TEST(HydroDensity, PerturbedLatticeConverges) {
   Particles p = make_lattice(12, true, 0.4, 7);
   HydroParams hp = base_params();

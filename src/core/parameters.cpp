@@ -88,6 +88,10 @@ Schema build() {
                    "gradient scheme: integral (ISPH, eqs. 5-15) or standard kernel gradients"),
                {"integral", "standard"}));
   s.add(ranged(def("hydro.neighbours", T::Int, int64_t{32}, "N_nn of eq. (2)"), 8.0, 1000.0));
+  s.add(choice(def("hydro.smoothing_length", T::String, std::string("neighbours"),
+                   "what eq. (2) holds at N_nn: neighbours ((4 pi/3)(zeta h)^3 sum_j W_ij, as SWIFT) or "
+                   "mass ((4 pi/3)(zeta h)^3 rho_i/m_i, eq. 2 as printed); equal for equal masses"),
+               {"neighbours", "mass"}));
   s.add(ranged(def("hydro.neighbour_tolerance", T::Float, 1e-4, "relative tolerance on N_nn when solving eq. (2)"), 1e-10, 0.1));
   s.add(choice(def("hydro.kernel", T::String, std::string("m4"), "SPH kernel"),
                {"m4", "wendland_c2", "wendland_c4"}));

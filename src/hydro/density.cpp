@@ -27,26 +27,28 @@ struct DensityResult {
 };
 
 // Sums over the candidate neighbours at smoothing length h (kernel is 0 beyond zeta h, so no
-// filtering is needed): rho = sum m W (eq. 1), drho = sum m dW/dh (for eqs. 2 and 4).
+// filtering is needed): rho = sum m W (eq. 1), drho = sum m dW/dh (for eqs. 2 and 4), and the
+// number density num = sum W with dnum = sum dW/dh (eq. 2 in its neighbour-number form).
 template <class K>
 inline void density_sums(const double* __restrict r, const double* __restrict m, std::size_t n,
-                         double h, double& rho, double& drho) {
+                         double h, double& rho, double& drho, double& num, double& dnum) {
   const double hinv = 1.0 / h, h3 = hinv * hinv * hinv, h4 = h3 * hinv;
-  double s = 0, ds = 0;
-#pragma omp simd reduction(+ : s, ds)
+  double s = 0, ds = 0, c = 0, dc = 0;
+#pragma omp simd reduction(+ : s, ds, c, dc)
   for (std::size_t k = 0; k < n; ++k) {
     const double q = r[k] * hinv;
-    const double f = K::f(q), df = K::df(q);
+    const double f = K::f(q), df = K::df(q), g = 3.0 * f + q * df;
     s += m[k] * f;
-    ds += m[k] * (3.0 * f + q * df);
+    ds += m[k] * g;
+    c += f;
+    dc += g;
   }
   rho = K::norm * h3 * s;
   drho = -K::norm * h4 * ds;
+  num = K::norm * h3 * c;
+  dnum = -K::norm * h4 * dc;
 }
 
-// Solves eq. (2) for particle i. N(h) = (4 pi/3) (zeta h)^3 rho(h) / m_i is non-decreasing in h
-// (h^3 W(r, h) = norm f(r/h) grows with h), so bisection on [lo, hi] always works; Newton's step
-// is taken while it stays strictly inside the bracket, for at most newton_max_iter iterations.
 // Distances and masses of the candidates of particle i (scratch for density_sums).
 inline void load_candidates(std::size_t i, std::span<const uint32_t> cand, const detail::GasView& v,
                             const detail::Wrap& wrap, DensityScratch& s) {
@@ -74,6 +76,10 @@ inline double first_query_radius(double h0, double h_lo_lim, double h_hi_lim, co
   return hp.query_margin * K::zeta * std::clamp(h0, h_lo_lim, h_hi_lim);
 }
 
+// Solves eq. (2) for particle i. N(h) = (4 pi/3) (zeta h)^3 rho(h) / m_i (or with the number
+// density n(h) for rho / m_i: hydro.smoothing_length) is non-decreasing in h (h^3 W(r, h) =
+// norm f(r/h) grows with h), so bisection on [lo, hi] always works; Newton's step is taken while
+// it stays strictly inside the bracket, for at most newton_max_iter iterations.
 // `first`: the candidates within first_query_radius (from a grouped tree search), or null to
 // query them here; later re-queries (h outgrew the radius) always go through `query`.
 template <class K>
@@ -85,7 +91,9 @@ DensityResult density_kernel(std::size_t i, const NeighbourQuery& query,
   DensityResult res;
   const double mi = v.m[i], xi = v.x[i], yi = v.y[i], zi = v.z[i];
   const double Nnn = hp.neighbours, tol = hp.neighbour_tolerance * Nnn;
-  const double cN = 4.0 * std::numbers::pi / 3.0 * K::zeta * K::zeta * K::zeta / mi;
+  // N(h) = (4 pi/3)(zeta h)^3 x (rho / m_i, or the number density n): hydro.smoothing_length.
+  const bool by_mass = hp.h_rule == SmoothingLengthRule::Mass;
+  const double cN = 4.0 * std::numbers::pi / 3.0 * K::zeta * K::zeta * K::zeta / (by_mass ? mi : 1.0);
   double h = std::clamp(h0, h_lo_lim, h_hi_lim);
   double lo = h_lo_lim, hi = h_hi_lim;
   bool have_lo = false, have_hi = false;
@@ -103,12 +111,13 @@ DensityResult density_kernel(std::size_t i, const NeighbourQuery& query,
       query(Vec3{xi, yi, zi}, r_query, s.cand);
       load_candidates(i, s.cand, v, wrap, s);
     }
-    density_sums<K>(s.r.data(), s.m.data(), s.r.size(), h, rho, drho);
+    double num = 0, dnum = 0;
+    density_sums<K>(s.r.data(), s.m.data(), s.r.size(), h, rho, drho, num, dnum);
     res.pairs += s.r.size();
     ++res.iterations;
-    const double h3 = h * h * h;
-    const double N = cN * h3 * rho;
-    const double dN = cN * (3.0 * h * h * rho + h3 * drho);
+    const double h3 = h * h * h, x = by_mass ? rho : num, dx = by_mass ? drho : dnum;
+    const double N = cN * h3 * x;
+    const double dN = cN * (3.0 * h * h * x + h3 * dx);
     const double err = N - Nnn;
     if (std::abs(err) <= tol) break;
     if (err < 0) {
@@ -141,7 +150,8 @@ DensityResult density_kernel(std::size_t i, const NeighbourQuery& query,
   }
   h_out = h;
   rho_out = rho;
-  // eq. (4) with dh/drho = -h / (3 rho) from eq. (2).
+  // eq. (4) with dh/drho = -h / (3 rho) from eq. (2) (exact for the mass form and for equal
+  // masses; SWIFT takes the same Omega with its neighbour-number h).
   omega_out = 1.0 + h / (3.0 * rho) * drho;
   return res;
 }

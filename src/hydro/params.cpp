@@ -19,6 +19,8 @@ HydroParams HydroParams::from_config(const Config& cfg) {
   p.kernel = kernels::kernel_from_name(cfg.get_string("hydro.kernel"));
   p.neighbours = static_cast<double>(cfg.get_int("hydro.neighbours"));
   p.neighbour_tolerance = cfg.get_float("hydro.neighbour_tolerance");
+  p.h_rule = cfg.get_string("hydro.smoothing_length") == "mass" ? SmoothingLengthRule::Mass
+                                                                : SmoothingLengthRule::NeighbourNumber;
   p.gamma = cfg.get_float("hydro.gamma");
   p.viscosity = cfg.get_string("hydro.viscosity") == "constant" ? ViscosityScheme::Constant
                                                                 : ViscosityScheme::CD10;

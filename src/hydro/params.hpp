@@ -16,6 +16,14 @@ enum class GradientScheme { Integral, Standard };
 enum class ViscosityScheme { CD10, Constant };
 // Root finder for eq. (2): safeguarded Newton-Raphson (default) or pure bisection (tests).
 enum class DensitySolver { Newton, Bisection };
+// What eq. (2) holds fixed (hydro.smoothing_length): Mass = eq. (2) as printed, h_i = eta (m_i /
+// rho_i)^(1/3), i.e. (4 pi/3)(zeta h)^3 rho_i / m_i = N_nn; NeighbourNumber = (4 pi/3)(zeta h)^3
+// n_i = N_nn with the number density n_i = sum_j W(r_ij, h_i), as in SWIFT. The two agree for
+// equal masses (the paper's "N_nn neighbours within 2h"). With unequal masses the mass form lets
+// a light particle among heavy ones (a gas particle that spawned a star) reach N_nn with its own
+// term and two or three neighbours: h collapses, rho is its self-contribution, and the blow-up
+// of session 10's star-forming cluster followed (docs/VALIDATION.md, session 11).
+enum class SmoothingLengthRule { NeighbourNumber, Mass };
 // ISPH pressure force and entropy equation (hydro.isph_momentum; docs/DESIGN.md, issue 9):
 // Volume = P_i/(rho_i rho_j) A_ij + P_j/(rho_i rho_j) A~_ij, no 1/Omega (the volume elements
 // m_j/rho_j of tau, eq. 9, in the work), eq. (21) as printed; VolumeEntropyCorrected = the same
@@ -94,6 +102,7 @@ struct HydroParams {
   double central_weight() const { return isph_central && gradients == GradientScheme::Integral ? 1.0 : 0.0; }
   // Not in the configuration: solver controls.
   DensitySolver density_solver = DensitySolver::Newton;
+  SmoothingLengthRule h_rule = SmoothingLengthRule::NeighbourNumber;
   int newton_max_iter = 20;          // then bisection on the bracket
   int max_iter = 200;                // total iterations before giving up (counted as h_limited)
   double query_margin = 1.05;        // neighbour query radius = margin * zeta * h (1.2 until session 7:
