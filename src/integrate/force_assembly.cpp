@@ -11,9 +11,9 @@ void Simulation::update_gas_tree() {
   // The gas tree at the current positions: refitted (node bounds of the old topology, O(N) but
   // ~10x cheaper than a build of unsorted points), and rebuilt (Morton keys, sort, topology) only
   // after a reorder or once the refitted leaves have grown by kTreeRebuildGrowth (or a point
-  // wrapped across a periodic face): grown leaves make every search scan more candidates. A
-  // rebuild every N/10 updates, as GADGET-2's TreeDomainUpdateFrequency, cost 5 s of 61 in the
-  // 64^3 Sedov run (docs/BENCHMARKS.md, session 11). Neighbour sets and their order (sorted by
+  // wrapped across a periodic face): grown leaves make every search scan more candidates. With a
+  // rebuild every N/10 updates (GADGET-2's TreeDomainUpdateFrequency) the tree phase took 4.8 of
+  // 61 CPU s of the 64^3 Sedov run, 1.4 with this (docs/BENCHMARKS.md, session 11). Neighbour sets and their order (sorted by
   // index) do not depend on the topology, so this changes the cost only, never a result.
   const std::size_t ng = p_.n_gas();
   if (gas_tree_valid_ && gas_tree_.x() == p_.x.data()) {
