@@ -631,7 +631,7 @@ TEST(HydroViscosity, CullenDehnenRiseAndDecay) {
   Particles p = make_lattice(10, false, 0.0, 1);
   HydroParams hp = base_params();
   hp.viscosity = ViscosityScheme::CD10;
-  hp.cd10_analytic = false;  // the finite difference of theta, the default (the analytic source: next test)
+  hp.cd10_analytic = false;  // the paper's finite difference of theta (the analytic source: next test)
   const auto act = all_gas(p);
   for (auto& a : p.gas.alpha) a = hp.alpha_min;
   HydroStats st;

@@ -106,10 +106,10 @@ Schema build() {
                    "CD10 AV parameter at the start of a run: min (hydro.alpha_min) or max (hydro.alpha_max, "
                    "decaying where nothing is compressed)"),
                {"min", "max"}));
-  s.add(choice(def("hydro.cd10_source", T::String, std::string("difference"),
-                   "d theta/dt of CD10's shock indicator: difference (theta differenced between a particle's "
-                   "force evaluations, the paper's Sect. 2.3) or analytic (CD10's div a - tr(grad v grad v), "
-                   "with the accelerations of the last evaluation; sees a shock before it arrives)"),
+  s.add(choice(def("hydro.cd10_source", T::String, std::string("analytic"),
+                   "d theta/dt of CD10's shock indicator: analytic (CD10's div a - tr(grad v grad v), "
+                   "with the accelerations of the last evaluation; sees a shock before it arrives) or "
+                   "difference (theta differenced between a particle's force evaluations, the paper's Sect. 2.3)"),
                {"difference", "analytic"}));
   s.add(def("hydro.balsara", T::Bool, true, "Balsara shear limiter f_i of eq. (20)"));
   s.add(def("hydro.conduction", T::Bool, true, "artificial conduction, eqs. (22)-(23)"));

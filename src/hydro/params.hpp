@@ -80,7 +80,7 @@ struct HydroParams {
   // differenced between a particle's force evaluations (the paper, Sect. 2.3); Analytic = CD10's
   // own D theta/Dt = div a - tr(grad v . grad v), from the ISPH gradient of the accelerations of
   // the last evaluation (gradients.cpp), which sees a shock coming before it compresses the gas.
-  bool cd10_analytic = false;
+  bool cd10_analytic = true;  // hydro.cd10_source = "analytic" (default since session 11)
   bool balsara = true;               // f_ij of eq. (18)-(20)
   bool conduction = true;            // eqs. (22)-(23)
   double conduction_alpha = 1.0;     // alpha^C of eq. (22)
