@@ -323,7 +323,9 @@ TEST(HydroPass, OneSearchServesDensityAndLists) {
         ASSERT_EQ(lb.offset, la.offset) << "periodic " << periodic << " f " << f << " all " << all;
         ASSERT_EQ(lb.index, la.index);
         EXPECT_EQ(rb, ra);
-        if (complete) EXPECT_GT(cand.index.size(), la.index.size());
+        if (complete) {
+          EXPECT_GT(cand.index.size(), la.index.size());
+        }
       }
     }
   }

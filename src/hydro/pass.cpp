@@ -11,23 +11,27 @@ double kernel_support(const HydroParams& hp) {
   return kernels::with_kernel(hp.kernel, [](auto k) { return decltype(k)::zeta; });
 }
 
-tree::NeighbourList symmetric_neighbour_lists(tree::Octree& gas_tree, const Particles& p,
-                                              std::span<const uint32_t> active, const HydroParams& hp,
-                                              std::vector<double>& radii) {
+namespace {
+// radii[i] = zeta h_i for every gas particle (the support of eq. 1's kernel).
+void support_radii(const Particles& p, const HydroParams& hp, std::vector<double>& radii) {
   const std::size_t ng = p.n_gas();
   const double zeta = kernel_support(hp);
   radii.resize(ng);
   for (std::size_t i = 0; i < ng; ++i) radii[i] = zeta * p.gas.h[i];
+}
+}  // namespace
+
+tree::NeighbourList symmetric_neighbour_lists(tree::Octree& gas_tree, const Particles& p,
+                                              std::span<const uint32_t> active, const HydroParams& hp,
+                                              std::vector<double>& radii) {
+  support_radii(p, hp, radii);
   gas_tree.set_radii(radii.data());
   return tree::build_symmetric_lists(gas_tree, radii.data(), active);
 }
 
 tree::NeighbourList candidate_lists(tree::Octree& gas_tree, const Particles& p, std::span<const uint32_t> active,
                                     const HydroParams& hp, std::vector<double>& radii) {
-  const std::size_t ng = p.n_gas();
-  const double zeta = kernel_support(hp);
-  radii.resize(ng);
-  for (std::size_t i = 0; i < ng; ++i) radii[i] = zeta * p.gas.h[i];
+  support_radii(p, hp, radii);
   for (uint32_t i : active) radii[i] = density_query_radius(p.gas.h[i], p.box, hp);
   gas_tree.set_radii(radii.data());
   return tree::build_symmetric_lists(gas_tree, radii.data(), active);
@@ -38,10 +42,7 @@ tree::NeighbourList symmetric_lists_from_candidates(tree::Octree& gas_tree, cons
                                                     std::vector<double>& radii,
                                                     const tree::NeighbourList& candidates, bool complete) {
   if (!complete) return symmetric_neighbour_lists(gas_tree, p, active, hp, radii);
-  const std::size_t ng = p.n_gas();
-  const double zeta = kernel_support(hp);
-  radii.resize(ng);
-  for (std::size_t i = 0; i < ng; ++i) radii[i] = zeta * p.gas.h[i];
+  support_radii(p, hp, radii);
   gas_tree.set_radii(radii.data());
   return tree::restrict_symmetric_lists(gas_tree, candidates, radii.data(), active);
 }

@@ -13,8 +13,9 @@ void Simulation::update_gas_tree() {
   // after a reorder or once the refitted leaves have grown by kTreeRebuildGrowth (or a point
   // wrapped across a periodic face): grown leaves make every search scan more candidates. With a
   // rebuild every N/10 updates (GADGET-2's TreeDomainUpdateFrequency) the tree phase took 4.8 of
-  // 61 CPU s of the 64^3 Sedov run, 1.4 with this (docs/BENCHMARKS.md, session 11). Neighbour sets and their order (sorted by
-  // index) do not depend on the topology, so this changes the cost only, never a result.
+  // 61 CPU s of the 64^3 Sedov run, 1.4 with this (docs/BENCHMARKS.md, session 11). Neighbour
+  // sets and their order (sorted by index) do not depend on the topology, so this changes the
+  // cost only, never a result.
   const std::size_t ng = p_.n_gas();
   if (gas_tree_valid_ && gas_tree_.x() == p_.x.data()) {
     gas_tree_.refit();
@@ -45,7 +46,7 @@ void Simulation::compute_forces(std::span<const uint32_t> active_gas,
     }
     predict_gas(active_gas);  // the targets' predicted A enters their pressure
     // One tree search for eq. (2) and the symmetric lists (hydro/pass.hpp: candidate_lists).
-    tree::NeighbourList& cand = cand_;
+    tree::NeighbourList cand;
     {
       const auto t = phases_.scope("neighbour lists");
       cand = hydro::candidate_lists(gas_tree_, p_, active_gas, hp_, radii_);

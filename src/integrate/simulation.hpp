@@ -177,7 +177,6 @@ class Simulation {
   tree::NeighbourList nl_;             // symmetric lists of the active gas of the last force step
   std::vector<uint32_t> nl_owner_;     // active gas index per list
   std::vector<double> radii_;          // zeta * h of all gas (symmetric searches)
-  tree::NeighbourList cand_;           // candidates of the search serving eq. (2) and the lists
   std::vector<double> cont_scratch_;  // continuity_divergence output (kick_drift.cpp)
   std::vector<double> cont_saved_v_;  // start_continuity_steps: v of the active gas, kept
   std::vector<double> rho_sum_;       // eq. (1)'s rho of the active gas (continuity form)

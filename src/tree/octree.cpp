@@ -653,6 +653,42 @@ struct ListBuilder {
     }
   }
 
+  // The symmetric lists within radius cut out of larger candidate lists (restrict_symmetric_lists).
+  static NeighbourList restrict_symmetric(const Octree& t, const NeighbourList& cand, const double* radius,
+                                          std::span<const uint32_t> targets) {
+    const std::size_t m = targets.empty() ? t.size() : targets.size();
+    if (cand.size() != m) throw Error("restrict_symmetric_lists: one candidate list per target is needed");
+    NeighbourList nl;
+    nl.offset.assign(m + 1, 0);
+    nl.index.resize(cand.index.size());
+    const double *x = t.x_, *y = t.y_, *z = t.z_;
+    // Each list is cut in place of its candidates' slots, then the lists are packed (order kept:
+    // the candidates are sorted by index, so are the results).
+    std::vector<uint64_t> cnt(m);
+    const std::ptrdiff_t mm = static_cast<std::ptrdiff_t>(m);
+#pragma omp parallel for schedule(dynamic, 256)
+    for (std::ptrdiff_t kk = 0; kk < mm; ++kk) {
+      const std::size_t k = static_cast<std::size_t>(kk), i = targets.empty() ? k : targets[k];
+      const double qx = x[i], qy = y[i], qz = z[i], ri = radius[i];
+      uint32_t* o = nl.index.data() + cand.offset[k];
+      std::size_t c = 0;
+      for (uint32_t j : cand.of(k)) {
+        // The minimum image and the test of the symmetric search (Octree::visit<true>).
+        const double dx = t.wrap_sep(x[j] - qx, 0), dy = t.wrap_sep(y[j] - qy, 1), dz = t.wrap_sep(z[j] - qz, 2);
+        const double d2 = (dx * dx + dy * dy) + dz * dz, rr = std::max(ri, radius[j]);
+        o[c] = j;
+        c += d2 < rr * rr ? 1 : 0;
+      }
+      cnt[k] = c;
+    }
+    for (std::size_t k = 0; k < m; ++k) nl.offset[k + 1] = nl.offset[k] + cnt[k];
+    for (std::size_t k = 0; k < m; ++k)  // serial: the packed range never passes its source
+      std::copy_n(nl.index.begin() + std::ptrdiff_t(cand.offset[k]), cnt[k],
+                  nl.index.begin() + std::ptrdiff_t(nl.offset[k]));
+    nl.index.resize(nl.offset[m]);
+    return nl;
+  }
+
   // Gather sets visited group by group without storing them (for_each_gather_list).
   static void visit_gather(const Octree& t, const double* radius, std::span<const uint32_t> targets,
                            const GatherVisitor& fn) {
@@ -699,48 +735,8 @@ void for_each_gather_list(const Octree& tree, const double* radius,
 
 NeighbourList restrict_symmetric_lists(const Octree& tree, const NeighbourList& cand, const double* radius,
                                        std::span<const uint32_t> targets) {
-  const std::size_t m = targets.empty() ? tree.size() : targets.size();
-  if (cand.size() != m) throw Error("restrict_symmetric_lists: one candidate list per target is needed");
-  NeighbourList nl;
-  nl.offset.assign(m + 1, 0);
-  nl.index.resize(cand.index.size());
-  const double *x = tree.x(), *y = tree.y(), *z = tree.z();
-  const Box& box = tree.box();
-  double L[3], hl[3];
-  for (int d = 0; d < 3; ++d) {
-    L[d] = box.periodic[d] ? box.length[d] : 0.0;
-    hl[d] = box.periodic[d] ? 0.5 * box.length[d] : std::numeric_limits<double>::infinity();
-  }
-  // Each list is cut in place of its candidates' slots, then the lists are packed (order kept:
-  // the candidates are sorted by index, so are the results).
-  std::vector<uint64_t> cnt(m);
-  const std::ptrdiff_t mm = static_cast<std::ptrdiff_t>(m);
-#pragma omp parallel for schedule(dynamic, 256)
-  for (std::ptrdiff_t kk = 0; kk < mm; ++kk) {
-    const std::size_t k = static_cast<std::size_t>(kk), i = targets.empty() ? k : targets[k];
-    const double qx = x[i], qy = y[i], qz = z[i], ri = radius[i];
-    uint32_t* o = nl.index.data() + cand.offset[k];
-    std::size_t c = 0;
-    for (uint32_t j : cand.of(k)) {
-      // The minimum image and the test of the symmetric search (Octree::visit<true>).
-      double dx = x[j] - qx, dy = y[j] - qy, dz = z[j] - qz;
-      dx = dx > hl[0] ? dx - L[0] : dx;
-      dx = dx < -hl[0] ? dx + L[0] : dx;
-      dy = dy > hl[1] ? dy - L[1] : dy;
-      dy = dy < -hl[1] ? dy + L[1] : dy;
-      dz = dz > hl[2] ? dz - L[2] : dz;
-      dz = dz < -hl[2] ? dz + L[2] : dz;
-      const double d2 = (dx * dx + dy * dy) + dz * dz, rr = std::max(ri, radius[j]);
-      o[c] = j;
-      c += d2 < rr * rr ? 1 : 0;
-    }
-    cnt[k] = c;
-  }
-  for (std::size_t k = 0; k < m; ++k) nl.offset[k + 1] = nl.offset[k] + cnt[k];
-  for (std::size_t k = 0; k < m; ++k)  // serial: the packed range never passes its source
-    std::copy_n(nl.index.begin() + std::ptrdiff_t(cand.offset[k]), cnt[k], nl.index.begin() + std::ptrdiff_t(nl.offset[k]));
-  nl.index.resize(nl.offset[m]);
-  return nl;
+  return ListBuilder::restrict_symmetric(tree, cand, radius, targets);
 }
+
 
 }  // namespace isph::tree

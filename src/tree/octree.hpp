@@ -51,7 +51,8 @@ class Octree {
   // those at the build (1 just after a build; +inf once a point wrapped across a periodic face,
   // which makes its leaf span the box). Searches cost more as it grows; a rebuild resets it.
   double leaf_growth() const {
-    return built_extent_ > 0 ? leaf_extent_ / built_extent_ : (leaf_extent_ > 0 ? leaf_extent_ : 1.0);
+    if (built_extent_ > 0) return leaf_extent_ / built_extent_;
+    return leaf_extent_ > 0 ? std::numeric_limits<double>::infinity() : 1.0;  // leaves were points
   }
   // Per-point search radii (e.g. zeta*h_j), stored as pointer, for symmetric queries; refits r_max.
   void set_radii(const double* r);
