@@ -131,7 +131,7 @@ softening_length = 0.05
 
 namespace {
 // Small Evrard collapse to t = 1.5 (past the bounce); returns (min E_pot, max E_th, max |E - E0|).
-std::array<double, 3> small_evrard(const std::string& gradients) {
+std::array<double, 3> small_evrard(const std::string& gradients, const std::string& extra = "") {
   auto cfg = run_config(R"(
 [run]
 t_end = 1.5
@@ -146,7 +146,9 @@ dt_max = 0.05
 [gravity]
 enabled = true
 softening_length = 0.02
-)", "grav_evrard_" + gradients, {"hydro.gradients=\"" + gradients + "\""});
+)", "grav_evrard_" + gradients + (extra.empty() ? "" : "_b"),
+                        extra.empty() ? std::vector<std::string>{"hydro.gradients=\"" + gradients + "\""}
+                                      : std::vector<std::string>{"hydro.gradients=\"" + gradients + "\"", extra});
   const std::string dir = cfg.get_string("output.dir");
   integrate::Simulation sim(cfg, quiet());
   const auto e0 = sim.energy();
@@ -161,8 +163,8 @@ softening_length = 0.02
     thmax = std::max(thmax, r.thermal);
     drift = std::max(drift, std::abs(r.total - rows.front().total));
   }
-  std::printf("Evrard %s N=%zu to t=1.5: E0 %.4f, min E_pot %.3f, max E_th %.3f, max |dE| %.4f (%lld steps)\n",
-              gradients.c_str(), sim.particles().size(), rows.front().total, wmin, thmax, drift,
+  std::printf("Evrard %s %s N=%zu to t=1.5: E0 %.4f, min E_pot %.3f, max E_th %.3f, max |dE| %.4f (%lld steps)\n",
+              gradients.c_str(), extra.c_str(), sim.particles().size(), rows.front().total, wmin, thmax, drift,
               static_cast<long long>(sim.steps()));
   return {wmin, thmax, drift};
 }
@@ -172,18 +174,32 @@ TEST(GravityEngine, EvrardCollapseConservesEnergyStandardSPH) {
   const auto [wmin, thmax, drift] = small_evrard("standard");
   EXPECT_LT(wmin, -1.8);  // the collapse happened
   EXPECT_GT(thmax, 0.9);
-  EXPECT_LT(drift, 0.01);  // measured 0.0017 (0.3% of |E|)
+  EXPECT_LT(drift, 0.01);  // measured 0.0009 (0.15% of abs(E); 0.0017 in session 3)
 }
 
 TEST(GravityEngine, EvrardCollapseISPH) {
   // The default ISPH form (hydro.isph_momentum = continuity) collapses nearly as deep as standard
-  // SPH (min W -2.22 against -2.28; the old default eq13_entropy_corrected reached only -1.70),
-  // but loses more energy at the bounce: measured max |dE| 0.0117 (1.9% of |E|; standard SPH
-  // 0.0017, the old default 0.0011). An open point of issue 9 (docs/VALIDATION.md).
+  // SPH (min W -2.23 against -2.28; the old default eq13_entropy_corrected reached only -1.70);
+  // measured max |dE| 0.0039 (0.6% of |E|; standard SPH 0.0009; 0.0117 in session 6, before the
+  // limiter ratio 2 and the current C of inactive neighbours).
   const auto [wmin, thmax, drift] = small_evrard("integral");
   EXPECT_LT(wmin, -2.0);
   EXPECT_GT(thmax, 1.0);
-  EXPECT_LT(drift, 0.02);
+  EXPECT_LT(drift, 0.008);
+}
+
+TEST(GravityEngine, EvrardIsphUsesTheCurrentMatricesOfInactiveNeighbours) {
+  // Individual time steps: with C of the inactive neighbours kept from their own last step
+  // (hydro.isph_inactive_matrices = "last_step", the behaviour until session 12) the pair forces
+  // are not those of any synchronous evaluation and the energy error is first order in the
+  // neighbours' steps; recomputed at the current positions ("current", the default) it is close
+  // to the error of global steps. Measured max |dE| (N = 912): current 0.0039, last_step 0.0081,
+  // global steps 0.0030 (N = 5616: 0.70%, 2.17%, 0.39% of |E|; docs/VALIDATION.md "Session 13").
+  const auto cur = small_evrard("integral");
+  const auto old = small_evrard("integral", "hydro.isph_inactive_matrices=\"last_step\"");
+  const auto glob = small_evrard("integral", "integrator.global_steps=true");
+  EXPECT_LT(cur[2], 1.6 * glob[2]);
+  EXPECT_GT(old[2], 2.0 * glob[2]);
 }
 
 TEST(GravityEngine, InconsistentSettingsWriteNothing) {

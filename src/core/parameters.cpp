@@ -139,6 +139,12 @@ Schema build() {
                    "ISPH pair terms of the forces (eq. 13, 16, 22) and of the continuity rate: full (eq. 11's "
                    "A_ij) or central (its component along r_ij: central pair forces, angular momentum exact)"),
                {"full", "central"}));
+  s.add(choice(def("hydro.isph_inactive_matrices", T::String, std::string("current"),
+                   "individual time steps: the C = tau^-1 (eq. 9) of inactive neighbours that the active "
+                   "particles' pair vectors (eq. 12) use: current (recomputed at the current positions: "
+                   "the forces of a synchronous evaluation) or last_step (kept from the neighbour's own "
+                   "last step, the behaviour until session 12: an energy error first order in its step)"),
+               {"current", "last_step"}));
   s.add(choice(def("hydro.continuity_initial_density", T::String, std::string("summation"),
                    "isph_momentum = continuity: the density the integration starts from: summation "
                    "(eq. 1 on the ICs) or ics (the density the ICs carry: exact for the built-in problems, "

@@ -244,6 +244,28 @@ bool isph_matrix(const Particles& p, std::size_t i, std::span<const uint32_t> nb
   return kernels::with_kernel(kernel, [&](auto k) { return tau_inverse<decltype(k)>(i, nbrs, v, wrap, cond_max, c); });
 }
 
+void compute_matrices(Particles& p, const tree::NeighbourList& nl, std::span<const uint32_t> idx,
+                      const HydroParams& hp) {
+  if (hp.gradients != GradientScheme::Integral || idx.empty()) return;
+  if (nl.size() != idx.size()) throw std::invalid_argument("compute_matrices: one neighbour list per particle");
+  p.gas.ensure_gradient_fields();
+  kernels::with_kernel(hp.kernel, [&](auto kk) {
+    using K = decltype(kk);
+    const detail::GasView v(p);
+    const detail::Wrap wrap(p.box);
+    auto& g = p.gas;
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(idx.size());
+#pragma omp parallel for schedule(dynamic, 64)
+    for (std::ptrdiff_t k = 0; k < n; ++k) {
+      const uint32_t i = idx[static_cast<std::size_t>(k)];
+      double c[6];
+      const bool ok = tau_inverse<K>(i, nl.of(static_cast<std::size_t>(k)), v, wrap, hp.isph_condition_max, c);
+      for (int a = 0; a < 6; ++a) g.c[a][i] = ok ? c[a] : 0.0;
+      g.isph_fallback[i] = ok ? 0 : 1;
+    }
+  });
+}
+
 void compute_gradients(Particles& p, const tree::NeighbourList& nl,
                        std::span<const uint32_t> active, const HydroParams& hp,
                        HydroStats& stats, const Expansion& ex, std::span<double> drift_divergence) {

@@ -95,6 +95,15 @@ void compute_gradients(Particles& p, const tree::NeighbourList& nl,
 bool isph_matrix(const Particles& p, std::size_t i, std::span<const uint32_t> nbrs, kernels::KernelKind kernel,
                  double cond_max, double c[6]);
 
+// C = tau^-1 (eq. 9) of the gas particles idx (list k of `nl` for idx[k], every j with r_ij <
+// zeta h_i) at their current positions, h and rho, with isph_fallback where tau is ill-conditioned;
+// nothing else changes. For the inactive neighbours of a step's active particles: their C enters
+// the active ones' pair vectors A~_ij(h_j) (eq. 12), and a C kept from the neighbour's own last
+// step belongs to positions the flow has since moved (docs/DESIGN.md, individual time steps).
+// A no-op for standard SPH.
+void compute_matrices(Particles& p, const tree::NeighbourList& nl, std::span<const uint32_t> idx,
+                      const HydroParams& hp);
+
 // The continuity density's rate (hydro.isph_momentum = "continuity"): out[k] = sum_j (m_j/rho_j)
 // (u_j - u_i) . A_ij(h_i) for i = active[k] over list k of `nl`, with the drift velocities u
 // given (not the predicted ones) and C of the last compute_gradients: the trace of eq. (14) raw

@@ -45,6 +45,7 @@ HydroParams HydroParams::from_config(const Config& cfg) {
   p.continuity_max_ratio = cfg.get_float("hydro.continuity_max_ratio");
   p.continuity_ics_density = cfg.get_string("hydro.continuity_initial_density") == "ics";
   p.isph_central = cfg.get_string("hydro.isph_pair_terms") == "central";
+  p.isph_current_matrices = cfg.get_string("hydro.isph_inactive_matrices") == "current";
   if (cfg.has("hydro.isph_energy_correction"))
     cfg.fail("hydro.isph_energy_correction",
              "removed: replaced by hydro.isph_momentum = \"eq13_entropy_corrected\" (what true "

@@ -100,6 +100,10 @@ struct HydroParams {
   // the continuity rate that matches their work (the velocity gradients, eqs. 14-15, stay exact).
   bool isph_central = false;
   double central_weight() const { return isph_central && gradients == GradientScheme::Integral ? 1.0 : 0.0; }
+  // hydro.isph_inactive_matrices: true = "current", C of the inactive neighbours recomputed at
+  // every force evaluation of the active ones (Simulation::update_neighbour_matrices); false =
+  // "last_step" (kept from their own last step; for comparison).
+  bool isph_current_matrices = true;
   // Not in the configuration: solver controls.
   DensitySolver density_solver = DensitySolver::Newton;
   SmoothingLengthRule h_rule = SmoothingLengthRule::NeighbourNumber;

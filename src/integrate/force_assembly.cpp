@@ -30,6 +30,43 @@ void Simulation::update_gas_tree() {
   gas_tree_tick_ = ti_current_;
 }
 
+void Simulation::update_neighbour_matrices() {
+  // ISPH with individual time steps: the active particles' pair vectors A~_ij(h_j) = C_j Delta W
+  // (eq. 12) need C_j of the inactive neighbours at the current positions. A C_j kept from j's own
+  // last step belongs to the arrangement of then: with it the pair forces drift away from those
+  // of a synchronous evaluation (first order in j's step) and total energy with them (Evrard
+  // N = 5616: 2.17% against 0.39% with global steps; the 64^3 Sedov file: +0.52% against -0.07%
+  // with C updated; docs/VALIDATION.md "Session 13"). tau_j needs j's gather set and the
+  // predicted rho of its members.
+  const std::size_t ng = p_.n_gas();
+  std::vector<uint32_t>& inactive = matrix_todo_;
+  inactive.clear();
+  if (predict_mark_.size() != ng) predict_mark_.assign(ng, 0);
+  for (uint32_t j : nl_.index)
+    if (p_.ti_end[j] != ti_current_ && !predict_mark_[j]) {
+      predict_mark_[j] = 1;
+      inactive.push_back(j);
+    }
+  for (uint32_t j : inactive) predict_mark_[j] = 0;
+  if (inactive.empty()) return;
+  tree::NeighbourList lists;
+  {
+    const auto t = phases_.scope("neighbour lists");
+    lists = tree::build_gather_lists(gas_tree_, radii_.data(), inactive);  // radii_: zeta h of all
+  }
+  std::vector<uint32_t>& todo = predict_todo_;
+  todo.clear();
+  for (uint32_t k : lists.index)
+    if (ti_pred_[k] != ti_current_ && !predict_mark_[k]) {
+      predict_mark_[k] = 1;
+      todo.push_back(k);
+    }
+  for (uint32_t k : todo) predict_mark_[k] = 0;
+  predict_gas(todo);
+  const auto t = phases_.scope("gradients");
+  hydro::compute_matrices(p_, lists, inactive, hp_);
+}
+
 void Simulation::compute_forces(std::span<const uint32_t> active_gas,
                                 std::span<const uint32_t> active_all) {
   const std::size_t ng = p_.n_gas();
@@ -90,6 +127,7 @@ void Simulation::compute_forces(std::span<const uint32_t> active_gas,
       cont_scratch_.resize(cont ? active_gas.size() : 0);
       hydro::compute_gradients(p_, nl_, active_gas, hp_, hstats_, ex, cont_scratch_);
     }
+    if (hp_.gradients == hydro::GradientScheme::Integral && hp_.isph_current_matrices) update_neighbour_matrices();
     if (hp_.continuity_density()) complete_continuity_density(active_gas);
     {
       const auto t = phases_.scope("forces");

@@ -112,6 +112,7 @@ class Simulation {
   void predict_gas(std::span<const uint32_t> idx);  // predicted gas state at now (no duplicates in idx)
   // hydro.isph_momentum = "continuity": rho of the active gas to the trapezoidal rule (kick_drift.cpp).
   void complete_continuity_density(std::span<const uint32_t> active_gas);
+  void update_neighbour_matrices();  // ISPH: C (eq. 9) of the inactive neighbours at now (force_assembly.cpp)
   void start_continuity_steps();  // div_drift of the gas starting a step now
   void kick_velocity(std::size_t i, double factor);  // v_i += a_i factor (the kick factor)
   void predict_all_gas();
@@ -188,7 +189,7 @@ class Simulation {
   std::vector<uint32_t> woken_;          // gas whose need_ entry is set
   std::vector<int64_t> ti_pred_;         // tick of each gas particle's predicted state (vp, A, rho, P, c)
   std::vector<uint8_t> predict_mark_;    // compute_forces scratch, 0 between calls
-  std::vector<uint32_t> predict_todo_;
+  std::vector<uint32_t> predict_todo_, matrix_todo_;
   EnergyLog energy_;
   std::string out_dir_;
   int64_t ti_current_ = 0;
