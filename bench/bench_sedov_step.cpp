@@ -6,12 +6,13 @@
 // Usage: bench_sedov_step [max_res] [steps] [scheme: integral|standard|both|integral_eq13 (the old
 //                         default ISPH form)|integral_central (hydro.isph_pair_terms = "central")] [threads: 1|2|0=both]
 //                         [min_res]
-//        bench_sedov_step indiv [res] [t_end] [threads]: the production blast (examples/sedov.toml's
+//        bench_sedov_step indiv [res] [t_end] [threads] [hydro key=value]: the production blast (examples/sedov.toml's
 //        physics: CD10 viscosity, conduction, individual time steps with the limiter) against full
 //        steps of the same physics in the same process: CPU time per active-particle update and its
 //        ratio to the full-step CPU time per particle, the full steps taken both at the start (the
 //        glass) and on the developed blast the individual steps end in (its final snapshot as ICs:
-//        the same flow, so the ratio measures the per-step O(N) work and not the flow's structure).
+//        the same flow, so the ratio measures the per-step O(N) work and not the flow's structure);
+//        the optional last argument is one more [hydro] line, e.g. isph_inactive_matrices="last_step".
 #include <omp.h>
 
 #include <chrono>
@@ -38,7 +39,8 @@ double cpu_seconds() {
 // ics_file empty: the built-in glass; else the ICs file (the developed blast), run for max_steps.
 std::pair<double, double> sedov_run(int res, int threads, bool global, const std::string& t_end,
                                     int max_steps, std::size_t& n_gas, int64_t& steps,
-                                    const std::string& ics_file = "", const std::string& out_dir = "out/bench_sedov") {
+                                    const std::string& ics_file = "", const std::string& out_dir = "out/bench_sedov",
+                                    const std::string& hydro_extra = "") {
   const std::string ics = ics_file.empty()
                               ? "problem = \"sedov\"\nresolution = " + std::to_string(res) +
                                     "\ngamma = 1.6666666666666667\nsedov.p0 = 1e-6\n"
@@ -47,7 +49,7 @@ std::pair<double, double> sedov_run(int res, int threads, bool global, const std
       "[run]\nt_end = " + t_end + "\nmax_steps = " + std::to_string(max_steps) +
       "\nthreads = " + std::to_string(threads) + "\n[ics]\n" + ics +
       "[output]\ndir = \"" + out_dir + "\"\nsnapshot_interval = 0\nenergy_interval = 0.0005\n"
-      "[hydro]\ngamma = 1.6666666666666667\nneighbours = 32\nviscosity = \"cd10\"\nconduction = true\n"
+      "[hydro]\ngamma = 1.6666666666666667\nneighbours = 32\nviscosity = \"cd10\"\nconduction = true\n" + hydro_extra + "\n"
       "[integrator]\ndt_max = 0.01\nlimiter = true\nglobal_steps = " + std::string(global ? "true" : "false") + "\n";
   auto cfg = Config::load_string(toml, "bench_sedov_indiv.toml", run_schema());
   integrate::RunOptions opt;
@@ -72,16 +74,17 @@ int indiv(int argc, char** argv) {
   const int res = argc > 2 ? std::atoi(argv[2]) : 48;
   const std::string t_end = argc > 3 ? argv[3] : "0.01";
   const int threads = argc > 4 ? std::atoi(argv[4]) : 1;
+  const std::string extra = argc > 5 ? argv[5] : "";
   std::size_t ng = 0;
   int64_t sf = 0, si = 0;
-  const auto [cf, uf] = sedov_run(res, threads, true, "1.0", 3, ng, sf);
-  const auto [ci, ui] = sedov_run(res, threads, false, t_end, 0, ng, si);
+  const auto [cf, uf] = sedov_run(res, threads, true, "1.0", 3, ng, sf, "", "out/bench_sedov", extra);
+  const auto [ci, ui] = sedov_run(res, threads, false, t_end, 0, ng, si, "", "out/bench_sedov", extra);
   // The individual run's final snapshot (written at t_end into out/bench_sedov) as the ICs of
   // full steps on the developed blast; its t_end lies past the ICs' time, so max_steps ends it.
   int64_t sd = 0;
   std::size_t ngd = 0;
   const auto [cd, ud] = sedov_run(res, threads, true, "1.0", 3, ngd, sd, "out/bench_sedov/snapshot_000.hdf5",
-                                  "out/bench_sedov_developed");
+                                  "out/bench_sedov_developed", extra);
   const double full = 1e6 * cf / uf, act = 1e6 * ci / ui, dev = 1e6 * cd / ud;
   std::printf("N %zu threads %d: full step %.3f cpu us/particle at the start, %.3f on the developed blast; "
               "individual steps to t = %s: %lld steps, %.3g updates (%.2f N, %.0f per step), %.3f cpu us/update, "
