@@ -115,8 +115,9 @@ dt_max = 0.005
 }  // namespace
 
 // Issue 9's energy target (Sedov energy error below 0.5%). The default ISPH form (continuity)
-// meets it: measured +0.15%, R -3.75% from the binned density peak (the 32^3 lattice of the
-// problem's defaults), where standard SPH gives +0.28% and -1.72% (with the limiter ratio 4, the
+// meets it: measured -0.063%, R -3.75% from the binned density peak (the 32^3 lattice of the
+// problem's defaults; +0.15% until session 13, before the inactive neighbours' current C), where
+// standard SPH gives +0.28% and -1.72% (with the limiter ratio 4, the
 // default until session 12: ISPH +0.23%, -5.5%; standard +0.42%, -4.1%; the ratio 2 helped the
 // radius of both, standard SPH's more, hence the margin of 2.5 points below). The default before it
 // (eq13_entropy_corrected) gave +0.85% and R +0.3% (its conduction precursor pushes the front
@@ -235,8 +236,9 @@ TEST(EngineSedov, NoConductionContinuityFormStaysBounded) {
 // at alpha_max (hydro.alpha_initial = "max"); the limiter ratio 2 (the default since session 12)
 // gives the ambient particles steps short enough for it. docs/VALIDATION.md "CD10's analytic
 // source", "Session 12". Measured with today's defaults: analytic (= all defaults) max P there
-// 0.999 P_amb, R -3.75%, E/E0 - 1 = +0.15% (ratio 4: 1.9 P_amb, -5.4%, +0.24%); alpha_max start
-// 0.999 P_amb, -4.5%, +0.25%.
+// 0.999 P_amb, R -3.75%, E/E0 - 1 = -0.063% (session 12, C of inactive neighbours from their
+// last step: +0.15%; ratio 4: 1.9 P_amb, -5.4%, +0.24%); alpha_max start 0.999 P_amb, -4.7%,
+// +0.048%.
 void expect_no_precursor(const char* label, std::vector<std::string> overrides, double radius_tolerance) {
   // The conduction-free set-up with conduction back on (the default) and examples/sedov.toml's dt_max.
   overrides.insert(overrides.end(), {"hydro.conduction=true", "integrator.dt_max=0.01"});
@@ -276,7 +278,7 @@ TEST(EngineSedov, AlphaStartMaxLeavesTheGasAheadUntouched) {
 
 // The 32^3 glass with the defaults: with the limiter ratio 4 (the default until session 12) the
 // blast launched hot particles through the ambient gas here (max P at 1.5-1.6 R_ST 0.41 = 4e5
-// P_amb, R -4.65%, E +0.24%); with the ratio 2 (measured: 1.03 P_amb, -4.18%, +0.18%) the ambient
+// P_amb, R -4.65%, E +0.24%); with the ratio 2 (measured: 1.03 P_amb, -4.28%, -0.098%) the ambient
 // particles take steps short enough for CD10 to rise in time (docs/VALIDATION.md "Session 12").
 TEST(EngineSedov, GlassLeavesTheGasAheadUntouched) {
   expect_no_precursor("glass", {"ics.arrangement=glass"}, 0.05);
