@@ -131,7 +131,8 @@ softening_length = 0.05
 
 namespace {
 // Small Evrard collapse to t = 1.5 (past the bounce); returns (min E_pot, max E_th, max |E - E0|).
-std::array<double, 3> small_evrard(const std::string& gradients, const std::string& extra = "") {
+// tag: the output directory's suffix, unique per call site (ctest runs tests in parallel).
+std::array<double, 3> small_evrard(const std::string& gradients, const std::string& tag, const std::string& extra = "") {
   auto cfg = run_config(R"(
 [run]
 t_end = 1.5
@@ -146,7 +147,7 @@ dt_max = 0.05
 [gravity]
 enabled = true
 softening_length = 0.02
-)", "grav_evrard_" + gradients + (extra.empty() ? "" : "_b"),
+)", "grav_evrard_" + gradients + "_" + tag,
                         extra.empty() ? std::vector<std::string>{"hydro.gradients=\"" + gradients + "\""}
                                       : std::vector<std::string>{"hydro.gradients=\"" + gradients + "\"", extra});
   const std::string dir = cfg.get_string("output.dir");
@@ -171,7 +172,7 @@ softening_length = 0.02
 }  // namespace
 
 TEST(GravityEngine, EvrardCollapseConservesEnergyStandardSPH) {
-  const auto [wmin, thmax, drift] = small_evrard("standard");
+  const auto [wmin, thmax, drift] = small_evrard("standard", "std");
   EXPECT_LT(wmin, -1.8);  // the collapse happened
   EXPECT_GT(thmax, 0.9);
   EXPECT_LT(drift, 0.01);  // measured 0.0009 (0.15% of abs(E); 0.0017 in session 3)
@@ -182,7 +183,7 @@ TEST(GravityEngine, EvrardCollapseISPH) {
   // SPH (min W -2.23 against -2.28; the old default eq13_entropy_corrected reached only -1.70);
   // measured max |dE| 0.0039 (0.6% of |E|; standard SPH 0.0009; 0.0117 in session 6, before the
   // limiter ratio 2 and the current C of inactive neighbours).
-  const auto [wmin, thmax, drift] = small_evrard("integral");
+  const auto [wmin, thmax, drift] = small_evrard("integral", "isph");
   EXPECT_LT(wmin, -2.0);
   EXPECT_GT(thmax, 1.0);
   EXPECT_LT(drift, 0.008);
@@ -195,9 +196,9 @@ TEST(GravityEngine, EvrardIsphUsesTheCurrentMatricesOfInactiveNeighbours) {
   // neighbours' steps; recomputed at the current positions ("current", the default) it is close
   // to the error of global steps. Measured max |dE| (N = 912): current 0.0039, last_step 0.0081,
   // global steps 0.0030 (N = 5616: 0.70%, 2.17%, 0.39% of |E|; docs/VALIDATION.md "Session 13").
-  const auto cur = small_evrard("integral");
-  const auto old = small_evrard("integral", "hydro.isph_inactive_matrices=\"last_step\"");
-  const auto glob = small_evrard("integral", "integrator.global_steps=true");
+  const auto cur = small_evrard("integral", "current");
+  const auto old = small_evrard("integral", "last_step", "hydro.isph_inactive_matrices=\"last_step\"");
+  const auto glob = small_evrard("integral", "global", "integrator.global_steps=true");
   EXPECT_LT(cur[2], 1.6 * glob[2]);
   EXPECT_GT(old[2], 2.0 * glob[2]);
 }
