@@ -51,6 +51,8 @@ std::pair<double, double> sedov_run(int res, int threads, bool global, const std
       "[output]\ndir = \"" + out_dir + "\"\nsnapshot_interval = 0\nenergy_interval = 0.0005\n"
       "[hydro]\ngamma = 1.6666666666666667\nneighbours = 32\nviscosity = \"cd10\"\nconduction = true\n" + hydro_extra + "\n"
       "[integrator]\ndt_max = 0.01\nlimiter = true\nglobal_steps = " + std::string(global ? "true" : "false") + "\n";
+  // run.threads is the command line's to apply (the library sets no process state): here.
+  omp_set_num_threads(threads);
   auto cfg = Config::load_string(toml, "bench_sedov_indiv.toml", run_schema());
   integrate::RunOptions opt;
   opt.quiet = true;
@@ -124,6 +126,7 @@ int main(int argc, char** argv) {
                                  (eq13 ? "eq13_entropy_corrected" : "continuity") +
                                  (central ? "\"\nisph_pair_terms = \"central" : "") +
                                  "\"\n[integrator]\nglobal_steps = true\ndt_max = 0.01\n";
+        omp_set_num_threads(threads);  // (the toml's run.threads is not applied by the library)
         auto cfg = Config::load_string(toml, "bench_sedov.toml", run_schema());
         integrate::RunOptions opt;
         opt.quiet = true;
