@@ -35,8 +35,8 @@ void Simulation::update_neighbour_matrices() {
   // (eq. 12) need C_j of the inactive neighbours at the current positions. A C_j kept from j's own
   // last step belongs to the arrangement of then: with it the pair forces drift away from those
   // of a synchronous evaluation (first order in j's step) and total energy with them (Evrard
-  // N = 5616: 2.17% against 0.39% with global steps; the 64^3 Sedov file: +0.52% against -0.07%
-  // with C updated; docs/VALIDATION.md "Session 13"). tau_j needs j's gather set and the
+  // N = 5616: 2.17%, 0.70% with C updated, 0.39% with global steps; the 64^3 Sedov file: +0.52%,
+  // -0.08% with C updated; docs/VALIDATION.md "Session 13"). tau_j needs j's gather set and the
   // predicted rho of its members.
   const std::size_t ng = p_.n_gas();
   std::vector<uint32_t>& inactive = matrix_todo_;
