@@ -30,6 +30,23 @@ void Simulation::update_gas_tree() {
   gas_tree_tick_ = ti_current_;
 }
 
+namespace {
+// out = the distinct entries j of `from` with keep(j), in order of first appearance; mark is
+// scratch of one byte per gas particle, all 0 before and after.
+template <class Keep>
+void distinct_where(std::span<const uint32_t> from, Keep keep, std::vector<uint8_t>& mark, std::size_t ng,
+                    std::vector<uint32_t>& out) {
+  out.clear();
+  if (mark.size() != ng) mark.assign(ng, 0);
+  for (uint32_t j : from)
+    if (!mark[j] && keep(j)) {
+      mark[j] = 1;
+      out.push_back(j);
+    }
+  for (uint32_t j : out) mark[j] = 0;
+}
+}  // namespace
+
 void Simulation::update_neighbour_matrices() {
   // ISPH with individual time steps: the active particles' pair vectors A~_ij(h_j) = C_j Delta W
   // (eq. 12) need C_j of the inactive neighbours at the current positions. A C_j kept from j's own
@@ -40,29 +57,15 @@ void Simulation::update_neighbour_matrices() {
   // predicted rho of its members.
   const std::size_t ng = p_.n_gas();
   std::vector<uint32_t>& inactive = matrix_todo_;
-  inactive.clear();
-  if (predict_mark_.size() != ng) predict_mark_.assign(ng, 0);
-  for (uint32_t j : nl_.index)
-    if (p_.ti_end[j] != ti_current_ && !predict_mark_[j]) {
-      predict_mark_[j] = 1;
-      inactive.push_back(j);
-    }
-  for (uint32_t j : inactive) predict_mark_[j] = 0;
+  distinct_where(nl_.index, [&](uint32_t j) { return p_.ti_end[j] != ti_current_; }, predict_mark_, ng, inactive);
   if (inactive.empty()) return;
   tree::NeighbourList lists;
   {
     const auto t = phases_.scope("neighbour lists");
     lists = tree::build_gather_lists(gas_tree_, radii_.data(), inactive);  // radii_: zeta h of all
   }
-  std::vector<uint32_t>& todo = predict_todo_;
-  todo.clear();
-  for (uint32_t k : lists.index)
-    if (ti_pred_[k] != ti_current_ && !predict_mark_[k]) {
-      predict_mark_[k] = 1;
-      todo.push_back(k);
-    }
-  for (uint32_t k : todo) predict_mark_[k] = 0;
-  predict_gas(todo);
+  distinct_where(lists.index, [&](uint32_t k) { return ti_pred_[k] != ti_current_; }, predict_mark_, ng, predict_todo_);
+  predict_gas(predict_todo_);
   const auto t = phases_.scope("gradients");
   hydro::compute_matrices(p_, lists, inactive, hp_);
 }
@@ -109,16 +112,9 @@ void Simulation::compute_forces(std::span<const uint32_t> active_gas,
     }
     {
       // Gradients and forces read the neighbours' predicted state: predict those not yet at now.
-      std::vector<uint32_t>& todo = predict_todo_;
-      todo.clear();
-      if (predict_mark_.size() != ng) predict_mark_.assign(ng, 0);
-      for (uint32_t j : nl_.index)
-        if (ti_pred_[j] != ti_current_ && !predict_mark_[j]) {
-          predict_mark_[j] = 1;
-          todo.push_back(j);
-        }
-      for (uint32_t j : todo) predict_mark_[j] = 0;
-      predict_gas(todo);
+      distinct_where(nl_.index, [&](uint32_t j) { return ti_pred_[j] != ti_current_; }, predict_mark_, ng,
+                     predict_todo_);
+      predict_gas(predict_todo_);
     }
     {
       const auto t = phases_.scope("gradients");
