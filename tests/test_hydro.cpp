@@ -523,9 +523,13 @@ TEST(HydroForces, MomentumAndEnergyConservation) {
 // The same for the weighted projection of "jumps" (weight max(psi_i, psi_j), here psi random in
 // [0, 1] after the gradients, as compute_jump_weights would leave it): energy closed, angular
 // momentum not exact.
+// Modes: 0 full A_ij, 1 central, 2 jumps (random psi), 3 jumps with the kernel target
+// (hydro.isph_jump_target = "kernel", random psi), 4 central with the kernel target: every pair
+// vector is then standard SPH's grad_i W_ij, and the continuity rate must equal the kernel-gradient
+// divergence sum_j (m_j/rho_j) (v_j - v_i) . grad_i W_ij (gradients::Standard::A, computed here).
 TEST(HydroForces, ContinuityFormClosesTheEnergyFullAndCentral) {
-  for (const int mode : {0, 1, 2}) {
-    const bool central = mode == 1;
+  for (const int mode : {0, 1, 2, 3, 4}) {
+    const bool central = mode == 1 || mode == 4;
     Particles p = make_lattice(10, false, 0.35, 21);
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<double> U(0, 1);
@@ -539,15 +543,35 @@ TEST(HydroForces, ContinuityFormClosesTheEnergyFullAndCentral) {
     HydroParams hp = base_params();
     hp.isph_momentum = IsphMomentum::Continuity;
     hp.isph_central = central;
-    hp.isph_central_jumps = mode == 2;
+    hp.isph_central_jumps = mode == 2 || mode == 3;
+    hp.jump_kernel_target = mode >= 3;
     HydroStats st;
     auto nl = prepare(p, hp, st);
     const auto act = all_gas(p);
-    if (mode == 2)
+    if (mode == 2 || mode == 3)
       for (std::size_t i = 0; i < p.n_gas(); ++i) p.gas.jump_weight[i] = U(rng);
     compute_forces(p, nl, act, hp, st);
     std::vector<double> theta(act.size());
     continuity_divergence(p, nl, act, hp, p.gas.vpx.data(), p.gas.vpy.data(), p.gas.vpz.data(), theta);
+    if (mode == 4) {
+      double err = 0, sc = 0;
+      for (std::size_t k = 0; k < act.size(); ++k) {
+        const uint32_t i = act[k];
+        const double hinv = 1 / p.gas.h[i];
+        double d = 0;
+        for (uint32_t j : nl.of(k)) {
+          const Vec3 s = p.box.separation(p.pos(j), p.pos(i));
+          const double r = norm(s), rinv = r > 0 ? 1 / r : 0;
+          const auto A = gradients::Standard::A<kernels::M4>(0, 0, 0, 0, 0, 0, 0, s.x, s.y, s.z, r, rinv, hinv);
+          d += p.mass[j] / p.gas.rho[j] *
+               ((p.gas.vpx[j] - p.gas.vpx[i]) * A.x + (p.gas.vpy[j] - p.gas.vpy[i]) * A.y +
+                (p.gas.vpz[j] - p.gas.vpz[i]) * A.z);
+        }
+        err = std::max(err, std::abs(theta[k] - d));
+        sc = std::max(sc, std::abs(d));
+      }
+      EXPECT_LT(err, 1e-12 * sc) << "the kernel target is standard SPH's kernel gradient";
+    }
     double de = 0, scale = 0, L[3] = {0, 0, 0}, Labs = 0;
     for (std::size_t i = 0; i < p.n_gas(); ++i) {
       const double m = p.mass[i], rho = p.gas.rho[i];
@@ -565,7 +589,12 @@ TEST(HydroForces, ContinuityFormClosesTheEnergyFullAndCentral) {
     }
     const double eerr = std::abs(de) / scale, lerr = std::hypot(L[0], L[1], L[2]) / Labs;
     std::printf("continuity, %s pair terms: |dE/dt| / scale = %.2e, |sum m r x a| / sum m |r x a| = %.2e\n",
-                mode == 0 ? "full" : mode == 1 ? "central" : "jumps (random psi)", eerr, lerr);
+                mode == 0   ? "full"
+                : mode == 1 ? "central"
+                : mode == 2 ? "jumps (random psi)"
+                : mode == 3 ? "jumps, kernel target (random psi)"
+                            : "central, kernel target",
+                eerr, lerr);
     EXPECT_LT(eerr, 1e-12);
     if (central) {
       EXPECT_LT(lerr, 1e-12);
@@ -660,23 +689,24 @@ TEST(HydroGradients, JumpWeightsMarkSpacingJumpsNotVolumeScatter) {
 // The gradients pass computes tau, the velocity gradient and the continuity rate's trace in one
 // loop (D = N C, fused_gradient_kernel). Checked against the two-pass route: the same trace from
 // continuity_divergence (its own loop, the forces' pair vectors: full, central and "jumps" with
-// random psi), and div v / curl v against a linear velocity field, which ISPH's gradient
+// random psi, "jumps" with the kernel target), and div v / curl v against a linear velocity field, which ISPH's gradient
 // reproduces exactly (eqs. 14-15).
 TEST(HydroGradients, OnePassMatchesTheTwoPassRoute) {
-  for (const int mode : {0, 1, 2}) {
+  for (const int mode : {0, 1, 2, 3}) {
     Particles p = make_lattice(10, true, 0.35, 3);
     std::mt19937_64 rng(5);
     std::uniform_real_distribution<double> U(0, 1);
     HydroParams hp = base_params();
     hp.isph_momentum = IsphMomentum::Continuity;
     hp.isph_central = mode == 1;
-    hp.isph_central_jumps = mode == 2;
+    hp.isph_central_jumps = mode >= 2;
+    hp.jump_kernel_target = mode == 3;
     HydroStats st;
     const auto act = all_gas(p);
     compute_density(p, brute(p), act, hp, st);
     p.gas.ensure_gradient_fields();
     for (std::size_t i = 0; i < p.n_gas(); ++i) {
-      p.gas.jump_weight[i] = mode == 2 ? U(rng) : 0.0;
+      p.gas.jump_weight[i] = mode >= 2 ? U(rng) : 0.0;
       p.vx[i] = U(rng) - 0.5;  // the drift velocities (the state's v)
       p.vy[i] = U(rng) - 0.5;
       p.vz[i] = U(rng) - 0.5;

@@ -154,6 +154,11 @@ Schema build() {
                    "isph_jump_gradient_min and _max: a jump across the kernel, not the scatter of volumes "
                    "in a mixing layer)"),
                {"volume_ratio", "volume_gradient"}));
+  s.add(choice(def("hydro.isph_jump_target", T::String, std::string("central"),
+                   "isph_pair_terms = jumps or central: what the pair vector becomes where the projection is "
+                   "complete: central (A_ij's component along r_ij) or kernel (standard SPH's kernel gradient, "
+                   "grad_i W_ij: a magnitude from the pair alone)"),
+               {"central", "kernel"}));
   s.add(ranged(def("hydro.isph_jump_gradient_min", T::Float, 0.03,
                    "isph_jump_detector = volume_gradient: h |grad ln(m/rho)| where the projection starts"), 0.0, {}, true));
   s.add(ranged(def("hydro.isph_jump_gradient_max", T::Float, 0.1,

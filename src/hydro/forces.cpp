@@ -85,8 +85,9 @@ inline void force_kernel(std::size_t i, std::span<const uint32_t> nbrs, const de
     gradients::G3 Aj = S::template A<K>(c0j, v.c1[j], v.c2[j], v.c3[j], v.c4[j], v.c5[j], fbj, dx, dy, dz, r, rinv, hinv_j);
     if constexpr (Ce) {
       const double w = gradients::central_weight(fc.central, psi_i, v.psi[j]);
-      Ai = gradients::central_part(Ai, w, dx, dy, dz, rinv);
-      Aj = gradients::central_part(Aj, w, dx, dy, dz, rinv);
+      const double km = fc.central.kernel;
+      Ai = gradients::central_part(Ai, w, km, -gradients::dwdr_of<K>(r, hinv_i) * rinv, dx, dy, dz, rinv);
+      Aj = gradients::central_part(Aj, w, km, -gradients::dwdr_of<K>(r, hinv_j) * rinv, dx, dy, dz, rinv);
     }
     const double omj = v.omega[j];  // loaded unconditionally: a conditional load stops vectorisation
     const double qj = pfac * v.P[j] / ((om ? omj : 1.0) * rhoj);

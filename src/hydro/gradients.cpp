@@ -101,8 +101,10 @@ inline bool fused_gradient_kernel(std::size_t i, std::span<const uint32_t> nbrs,
   double nxx = 0, nxy = 0, nxz = 0, nyx = 0, nyy = 0, nyz = 0, nzx = 0, nzy = 0, nzz = 0;
   double dxx = 0, dxy = 0, dxz = 0, dyy = 0, dyz = 0, dzz = 0;  // drift: sym(sum V (w_j - w_i) Delta W)
   double axx = 0, axy = 0, axz = 0, ayy = 0, ayz = 0, azz = 0;  // accelerations, the same
+  double dk = 0;  // drift, the kernel target's part (CentralRule::kernel)
+  const double km = cen.kernel;
 #pragma omp simd reduction(+ : txx, txy, txz, tyy, tyz, tzz, nxx, nxy, nxz, nyx, nyy, nyz, nzx, nzy, nzz, \
-                           dxx, dxy, dxz, dyy, dyz, dzz, axx, axy, axz, ayy, ayz, azz)
+                           dxx, dxy, dxz, dyy, dyz, dzz, axx, axy, axz, ayy, ayz, azz, dk)
   for (std::size_t k = 0; k < n; ++k) {
     const uint32_t j = nb[k];
     double dx = v.x[j] - xi, dy = v.y[j] - yi, dz = v.z[j] - zi;
@@ -131,7 +133,10 @@ inline bool fused_gradient_kernel(std::size_t i, std::span<const uint32_t> nbrs,
       if constexpr (Central) {
         const double om = gradients::central_weight(cen, v.psi[i], v.psi[j]), f = 1.0 - om;
         const double rinv = r > 0 ? 1.0 / r : 0.0;
-        const double qd = om * (qx * wdx + qy * wdy + qz * wdz) * rinv * rinv;
+        const double qdw = qx * wdx + qy * wdy + qz * wdz;
+        const double qd = (1.0 - km) * om * qdw * rinv * rinv;
+        // kernel target: V_j (q . Delta) kg, a scalar beside the C-linear sums
+        dk += km * om * v.m[j] / v.rho[j] * (qx * dx + qy * dy + qz * dz) * (-gradients::dwdr_of<K>(r, hinv) * rinv);
         dxx += f * qx * wdx + qd * dx * dx;
         dyy += f * qy * wdy + qd * dy * dy;
         dzz += f * qz * wdz + qd * dz * dz;
@@ -174,7 +179,7 @@ inline bool fused_gradient_kernel(std::size_t i, std::span<const uint32_t> nbrs,
   out.D[7] = nzx * cxy + nzy * cyy + nzz * cyz;
   out.D[8] = nzx * cxz + nzy * cyz + nzz * czz;
   // tr(N C) with N's off-diagonal pairs summed (C symmetric).
-  out.drift = dxx * cxx + dyy * cyy + dzz * czz + dxy * cxy + dxz * cxz + dyz * cyz;
+  out.drift = dxx * cxx + dyy * cyy + dzz * czz + dxy * cxy + dxz * cxz + dyz * cyz + dk;
   out.div_acc = axx * cxx + ayy * cyy + azz * czz + axy * cxy + axz * cxz + ayz * cyz;
   return true;
 }
@@ -229,7 +234,8 @@ inline void gradient_kernel(std::size_t i, std::span<const uint32_t> nbrs,
     if constexpr (Drift) {
       // The forces' pair vector (hydro.isph_pair_terms), with the same weight as theirs.
       const gradients::G3 gc =
-          gradients::central_part(g, gradients::central_weight(cen, v.psi[i], v.psi[j]), dx, dy, dz, rinv);
+          gradients::central_part(g, gradients::central_weight(cen, v.psi[i], v.psi[j]), cen.kernel,
+                                  -gradients::dwdr_of<K>(r, hinv) * rinv, dx, dy, dz, rinv);
       dd += V * ((wx[j] - wxi) * gc.x + (wy[j] - wyi) * gc.y + (wz[j] - wzi) * gc.z);
     }
     if constexpr (Acc) da += V * ((ax[j] - axi) * g.x + (ay[j] - ayi) * g.y + (az[j] - azi) * g.z);
@@ -344,7 +350,8 @@ void continuity_divergence(const Particles& p, const tree::NeighbourList& nl,
         const double rinv = r > 0 ? 1.0 / r : 0.0;
         const gradients::G3 a = gradients::central_part(
             S::template A<K>(c0, c1, c2, c3, c4, c5, fb, dx, dy, dz, r, rinv, hinv),
-            gradients::central_weight(cen, psi_i, v.psi[j]), dx, dy, dz, rinv);
+            gradients::central_weight(cen, psi_i, v.psi[j]), cen.kernel,
+            -gradients::dwdr_of<K>(r, hinv) * rinv, dx, dy, dz, rinv);
         const double V = S::volume(v.m[j], rhoi, v.rho[j]);
         d += V * ((ux[j] - uxi) * a.x + (uy[j] - uyi) * a.y + (uz[j] - uzi) * a.z);
       }

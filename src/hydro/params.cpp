@@ -53,6 +53,7 @@ HydroParams HydroParams::from_config(const Config& cfg) {
   if (!(p.jump_ratio_hi > p.jump_ratio_lo))
     throw ConfigError(cfg.source(), "hydro.isph_jump_ratio_max", "must exceed hydro.isph_jump_ratio_min");
   p.jump_gradient = cfg.get_string("hydro.isph_jump_detector") == "volume_gradient";
+  p.jump_kernel_target = cfg.get_string("hydro.isph_jump_target") == "kernel";
   p.jump_gradient_lo = cfg.get_float("hydro.isph_jump_gradient_min");
   p.jump_gradient_hi = cfg.get_float("hydro.isph_jump_gradient_max");
   if (!(p.jump_gradient_hi > p.jump_gradient_lo))

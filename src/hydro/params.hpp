@@ -110,11 +110,15 @@ struct HydroParams {
   // hydro.isph_jump_detector: "volume_gradient" (true, default) = psi's first factor is the ramp of
   // h_i |grad ln V| (jump_gradient_lo -> hi); "volume_ratio" = the volume ratio's ramp.
   bool jump_gradient = true;
+  // hydro.isph_jump_target: what the pair vector becomes where the weight is 1: false "central"
+  // (A_ij's projection on r^), true "kernel" (standard SPH's grad_i W_ij; gradients::central_part).
+  bool jump_kernel_target = false;
   double jump_gradient_lo = 0.03, jump_gradient_hi = 0.1;
   gradients::CentralRule central_rule() const {
     if (gradients != GradientScheme::Integral) return {};
-    if (isph_central) return {1.0, 0.0};
-    if (isph_central_jumps) return {0.0, 1.0};
+    const double km = jump_kernel_target ? 1.0 : 0.0;
+    if (isph_central) return {1.0, 0.0, km};
+    if (isph_central_jumps) return {0.0, 1.0, km};
     return {};
   }
   // hydro.isph_inactive_matrices: true = "current", C of the inactive neighbours recomputed at

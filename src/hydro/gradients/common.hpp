@@ -15,9 +15,14 @@ struct G3 {
 // (a . Delta) Delta / r^2, so that every pair force acts along the line of centres (angular
 // momentum exact; the non-central part of eq. 11's A_ij, from an anisotropic C_i, pumps particle
 // noise at density jumps: docs/VALIDATION.md, the hydrostatic square). cen = 0: a unchanged.
-// Arithmetic, not a select, so that the loops stay vectorised.
-inline G3 central_part(const G3& a, double cen, double dx, double dy, double dz, double rinv) {
-  const double s = (a.x * dx + a.y * dy + a.z * dz) * rinv * rinv;
+// kern = 1 (hydro.isph_jump_target = "kernel"): the target is the kernel gradient kg Delta
+// instead, kg = -W'(r, h) / r, standard SPH's grad_i W_ij, whose magnitude depends on the pair
+// alone (the projection's r^ . C_i r^ still depends on i's other neighbours); both targets agree
+// with A_ij on an isotropic lattice (sum_j V_j Delta_b t_a = delta_ab). Arithmetic, not a select,
+// so that the loops stay vectorised.
+inline G3 central_part(const G3& a, double cen, double kern, double kg, double dx, double dy, double dz,
+                       double rinv) {
+  const double s = (1.0 - kern) * (a.x * dx + a.y * dy + a.z * dz) * rinv * rinv + kern * kg;
   return {a.x + cen * (s * dx - a.x), a.y + cen * (s * dy - a.y), a.z + cen * (s * dz - a.z)};
 }
 
@@ -28,6 +33,7 @@ inline G3 central_part(const G3& a, double cen, double dx, double dy, double dz,
 // antisymmetric; arithmetic, not a select, so that the loops stay vectorised.
 struct CentralRule {
   double base = 0, use_psi = 0;  // full 0, 0; central 1, 0; jumps 0, 1
+  double kernel = 0;             // the target: 0 the central projection, 1 the kernel gradient
   bool any() const { return base > 0 || use_psi > 0; }
 };
 inline double central_weight(const CentralRule& c, double psi_i, double psi_j) {
