@@ -13,7 +13,7 @@
 //        ratio to the full-step CPU time per particle, the full steps taken both at the start (the
 //        glass) and on the developed blast the individual steps end in (its final snapshot as ICs:
 //        the same flow, so the ratio measures the per-step O(N) work and not the flow's structure);
-//        the optional last argument is one more [hydro] line, e.g. isph_inactive_matrices="last_step".
+//        the optional last argument is one more [hydro] line, e.g. isph_inactive_matrices="current".
 #include <omp.h>
 
 #include <chrono>

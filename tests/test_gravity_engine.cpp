@@ -197,25 +197,26 @@ TEST(GravityEngine, EvrardCollapseISPH) {
 }
 
 TEST(GravityEngine, EvrardIsphUsesTheCurrentMatricesOfInactiveNeighbours) {
-  // Individual time steps: with C of the inactive neighbours kept from their own last step
-  // (hydro.isph_inactive_matrices = "last_step", the behaviour until session 12) the pair forces
-  // are not those of any synchronous evaluation and the energy error is first order in the
-  // neighbours' steps; recomputed at the current positions ("current", the default) it is close
-  // to the error of global steps. With eq. (11)'s pair terms everywhere (hydro.isph_pair_terms =
-  // "full", the default until session 15) measured max |dE| (N = 912): current 0.0039, last_step
-  // 0.0081, global steps 0.0030 (N = 5616: 0.70%, 2.17%, 0.39% of |E|; docs/VALIDATION.md
-  // "Session 13"). With the default "jumps": current 0.0048, last_step 0.0057, global 0.0031 (the
-  // contact weights of the inactive neighbours add an asynchrony of their own: their continuity
-  // rate is that of their step's start; docs/VALIDATION.md "Session 15").
+  // Individual time steps: an active particle's pair vectors use C_j of its inactive neighbours.
+  // Kept from j's own last step unchanged (the behaviour until session 12) the pair forces were
+  // those of no synchronous evaluation and the energy error was first order in the neighbours'
+  // steps (N = 5616: 2.17% against 0.39% with global steps). "current" recomputes C_j at the
+  // current positions; "scaled" keeps j's h^2 C and divides by its drifted h^2 (exact for a
+  // homologous compression, no search; the default). Measured max |dE| (N = 912;
+  // docs/VALIDATION.md "Session 16"), full pair terms: current 0.0039, scaled 0.0064, global
+  // 0.0030 (unscaled, session 15: 0.0081); the default "jumps": current 0.0048, scaled 0.0047,
+  // global 0.0031.
   const std::string full = "hydro.isph_pair_terms=\"full\"";
-  const auto cur = small_evrard("integral", "current", {full});
-  const auto old = small_evrard("integral", "last_step", {full, "hydro.isph_inactive_matrices=\"last_step\""});
+  const auto cur = small_evrard("integral", "current", {full, "hydro.isph_inactive_matrices=\"current\""});
+  const auto sc = small_evrard("integral", "scaled", {full, "hydro.isph_inactive_matrices=\"scaled\""});
   const auto glob = small_evrard("integral", "global", {full, "integrator.global_steps=true"});
   EXPECT_LT(cur[2], 1.6 * glob[2]);
-  EXPECT_GT(old[2], 2.0 * glob[2]);
-  const auto cur_j = small_evrard("integral", "current_jumps");
+  EXPECT_LT(sc[2], 2.6 * glob[2]);
+  const auto cur_j = small_evrard("integral", "current_jumps", {"hydro.isph_inactive_matrices=\"current\""});
+  const auto sc_j = small_evrard("integral", "scaled_jumps", {"hydro.isph_inactive_matrices=\"scaled\""});
   const auto glob_j = small_evrard("integral", "global_jumps", {"integrator.global_steps=true"});
   EXPECT_LT(cur_j[2], 1.7 * glob_j[2]);
+  EXPECT_LT(sc_j[2], 1.7 * glob_j[2]);
 }
 
 TEST(GravityEngine, InconsistentSettingsWriteNothing) {

@@ -168,12 +168,14 @@ Schema build() {
                    "projection is withdrawn (a shock, not a contact)"), 1.0, {}, true));
   s.add(ranged(def("hydro.isph_jump_pressure_max", T::Float, 10.0,
                    "isph_pair_terms = jumps: the pressure ratio from which it is withdrawn completely"), 1.0, {}, false));
-  s.add(choice(def("hydro.isph_inactive_matrices", T::String, std::string("current"),
+  s.add(choice(def("hydro.isph_inactive_matrices", T::String, std::string("scaled"),
                    "individual time steps: the C = tau^-1 (eq. 9) of inactive neighbours that the active "
                    "particles' pair vectors (eq. 12) use: current (recomputed at the current positions: "
-                   "the forces of a synchronous evaluation) or last_step (kept from the neighbour's own "
-                   "last step, the behaviour until session 12: an energy error first order in its step)"),
-               {"current", "last_step"}));
+                   "the forces of a synchronous evaluation; one gather search and one tau per inactive "
+                   "neighbour; the default until session 16) or scaled (the default: h^2 C kept from the "
+                   "neighbour's own last step, divided by its drifted h^2: exact for a homologous "
+                   "compression, no search; \"last_step\", C kept unscaled, was removed in session 16)"),
+               {"current", "scaled"}));
   s.add(choice(def("hydro.continuity_initial_density", T::String, std::string("summation"),
                    "isph_momentum = continuity: the density the integration starts from: summation "
                    "(eq. 1 on the ICs) or ics (the density the ICs carry: exact for the built-in problems, "

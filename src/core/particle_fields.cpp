@@ -45,7 +45,8 @@ const std::vector<ParticleField>& particle_fields() {
       {"BalsaraFactor", G, 1, K::F64, {}, true, false, COL(p.gas.balsara)},
       {"SignalVelocity", G, 1, K::F64, {0, 0, 1, 0}, true, false, COL(p.gas.v_sig)},
       {"ViscosityAlphaLocal", G, 1, K::F64, {}, true, false, COL(p.gas.alpha_loc)},
-      {"ISPHInverseTau", G, 6, K::F64, {-2, 0, 0, -2}, true, false, COL(p.gas.c[c])},
+      // h^2 tau^-1 of eq. (9), dimensionless (the pair loops divide by the h of the moment).
+      {"ISPHNormalisedInverseTau", G, 6, K::F64, {}, true, false, COL(p.gas.c[c])},
       {"ISPHFallback", G, 1, K::U8, {}, true, false, COL(p.gas.isph_fallback)},
       {"ISPHJumpWeight", G, 1, K::F64, {}, true, false, COL(p.gas.jump_weight)},
       {"ConductionRate", G, 1, K::F64, {-1, 0, 3, 0}, true, false, COL(p.gas.du_dt_cond)},

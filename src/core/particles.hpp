@@ -46,7 +46,9 @@ struct GasFields {
   std::vector<double> balsara;      // f_i, eq. (20)
   std::vector<double> v_sig;        // max signal velocity over neighbours
   std::vector<double> alpha_loc;    // CD10 local target viscosity
-  // Inverse of the tau matrix (eq. 9), symmetric: xx, xy, xz, yy, yz, zz.
+  // h^2 tau^-1 of eq. (9), dimensionless, symmetric: xx, xy, xz, yy, yz, zz, with the h of the
+  // particle's own last gradients pass; C = c / h^2 with the h of the moment (hydro/gradients.cpp
+  // invert_tau; an inactive particle's C so follows its drifted h).
   std::array<std::vector<double>, 6> c;
   std::vector<uint8_t> isph_fallback;  // 1 where tau was ill-conditioned and kernel gradients were used
   // hydro.isph_pair_terms = "jumps": psi_i in [0, 1], 1 where i's kernel straddles a spacing jump

@@ -61,8 +61,10 @@ inline void force_kernel(std::size_t i, std::span<const uint32_t> nbrs, const de
   const double oi_rhoi = v.omega[i] * rhoi;  // volume form: its work over the adiabatic factor, times rho_j
   const double ci = v.cs[i], alphai = v.alpha[i], fi = v.balsara[i];
   const double ui = v.P[i] / rhoi * fc.gm1_inv;  // u = A rho^(gamma-1)/(gamma-1) = P/((gamma-1) rho)
-  const double c0 = v.c0[i], c1 = v.c1[i], c2 = v.c2[i], c3 = v.c3[i], c4 = v.c4[i],
-               c5 = v.c5[i], fbi = v.fb[i];
+  // GasFields::c holds h^2 C: C(i) = c / h_i^2; C(j) likewise with j's h of the moment (cs below).
+  const double si = hinv_i * hinv_i;
+  const double c0 = v.c0[i] * si, c1 = v.c1[i] * si, c2 = v.c2[i] * si, c3 = v.c3[i] * si, c4 = v.c4[i] * si,
+               c5 = v.c5[i] * si, fbi = v.fb[i];
   const double bw = fc.balsara_w, ac = fc.alpha_c, gm1_inv = fc.gm1_inv;
   const uint32_t* nb = nbrs.data();
   const std::size_t n = nbrs.size();
@@ -82,7 +84,8 @@ inline void force_kernel(std::size_t i, std::span<const uint32_t> nbrs, const de
     // positive-definite tau (C_xx > 0). (Reading isph_fallback, bytes, would stop vectorisation.)
     const double c0j = v.c0[j];
     const double fbj = c0j == 0.0 ? 1.0 : 0.0;
-    gradients::G3 Aj = S::template A<K>(c0j, v.c1[j], v.c2[j], v.c3[j], v.c4[j], v.c5[j], fbj, dx, dy, dz, r, rinv, hinv_j);
+    gradients::G3 Aj = S::template A<K>(c0j, v.c1[j], v.c2[j], v.c3[j], v.c4[j], v.c5[j], fbj, dx, dy, dz, r, rinv,
+                                        hinv_j, hinv_j * hinv_j);
     if constexpr (Ce) {
       const double w = gradients::central_weight(fc.central, psi_i, v.psi[j]);
       const double km = fc.central.kernel;

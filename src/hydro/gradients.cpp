@@ -22,8 +22,11 @@ struct GradOut {
 };
 
 // C = tau^-1 of eq. (9) from tau's six sums t (xx, xy, xz, yy, yz, zz), inverted on tau / h_i^2
-// (entries O(1)) by the adjugate. Returns false (fallback) if det <= 0 or the Frobenius condition
-// number ||tau'|| ||tau'^-1|| (>= the 2-norm one) exceeds cond_max.
+// (entries O(1)) by the adjugate; c receives the dimensionless h_i^2 C, the form GasFields::c
+// stores (the pair loops multiply by 1/h^2 with the h of the moment: an inactive neighbour's
+// matrix follows its drifted h, hydro.isph_inactive_matrices = "scaled"). Returns false
+// (fallback) if det <= 0 or the Frobenius condition number ||tau'|| ||tau'^-1|| (>= the 2-norm
+// one) exceeds cond_max.
 inline bool invert_tau(const double t[6], double hinv, double cond_max, double* c) {
   const double s = hinv * hinv;
   const double a = t[0] * s, b = t[1] * s, cc = t[2] * s, d = t[3] * s, e = t[4] * s, f = t[5] * s;
@@ -38,16 +41,16 @@ inline bool invert_tau(const double t[6], double hinv, double cond_max, double* 
   const double ni = i0 * i0 + i3 * i3 + i5 * i5 + 2 * (i1 * i1 + i2 * i2 + i4 * i4);
   const double cond = std::sqrt(nt * ni);
   if (!(cond <= cond_max)) return false;
-  c[0] = i0 * s;
-  c[1] = i1 * s;
-  c[2] = i2 * s;
-  c[3] = i3 * s;
-  c[4] = i4 * s;
-  c[5] = i5 * s;
+  c[0] = i0;
+  c[1] = i1;
+  c[2] = i2;
+  c[3] = i3;
+  c[4] = i4;
+  c[5] = i5;
   return true;
 }
 
-// tau_ab(i) = sum_j (m_j/rho_j) Delta_a Delta_b W(r_ij, h_i), eq. (9), and C = tau^-1.
+// tau_ab(i) = sum_j (m_j/rho_j) Delta_a Delta_b W(r_ij, h_i), eq. (9), and h_i^2 C = h_i^2 tau^-1.
 template <class K>
 inline bool tau_inverse(std::size_t i, std::span<const uint32_t> nbrs, const detail::GasView& v,
                         const detail::Wrap& wrap, double cond_max, double* c) {
@@ -167,8 +170,9 @@ inline bool fused_gradient_kernel(std::size_t i, std::span<const uint32_t> nbrs,
   if (!invert_tau(t, hinv, cond_max, c)) return false;
   for (int a = 0; a < 6; ++a) out.c[a] = c[a];
   out.fb = 0;
-  // C as a full symmetric matrix, rows x, y, z.
-  const double cxx = c[0], cxy = c[1], cxz = c[2], cyy = c[3], cyz = c[4], czz = c[5];
+  // C = c / h^2 as a full symmetric matrix, rows x, y, z.
+  const double s = hinv * hinv;
+  const double cxx = c[0] * s, cxy = c[1] * s, cxz = c[2] * s, cyy = c[3] * s, cyz = c[4] * s, czz = c[5] * s;
   out.D[0] = nxx * cxx + nxy * cxy + nxz * cxz;
   out.D[1] = nxx * cxy + nxy * cyy + nxz * cyz;
   out.D[2] = nxx * cxz + nxy * cyz + nxz * czz;
@@ -331,11 +335,12 @@ void continuity_divergence(const Particles& p, const tree::NeighbourList& nl,
     for (std::ptrdiff_t k = 0; k < na; ++k) {
       const uint32_t i = active[static_cast<std::size_t>(k)];
       const auto nbrs = nl.of(static_cast<std::size_t>(k));
-      const double c0 = S::needs_matrix ? g.c[0][i] : 0, c1 = S::needs_matrix ? g.c[1][i] : 0,
-                   c2 = S::needs_matrix ? g.c[2][i] : 0, c3 = S::needs_matrix ? g.c[3][i] : 0,
-                   c4 = S::needs_matrix ? g.c[4][i] : 0, c5 = S::needs_matrix ? g.c[5][i] : 0;
-      const double fb = S::needs_matrix ? double(g.isph_fallback[i]) : 0.0;
       const double xi = v.x[i], yi = v.y[i], zi = v.z[i], hinv = 1.0 / v.h[i], rhoi = v.rho[i];
+      const double s = hinv * hinv;  // GasFields::c holds h^2 C
+      const double c0 = S::needs_matrix ? g.c[0][i] * s : 0, c1 = S::needs_matrix ? g.c[1][i] * s : 0,
+                   c2 = S::needs_matrix ? g.c[2][i] * s : 0, c3 = S::needs_matrix ? g.c[3][i] * s : 0,
+                   c4 = S::needs_matrix ? g.c[4][i] * s : 0, c5 = S::needs_matrix ? g.c[5][i] * s : 0;
+      const double fb = S::needs_matrix ? double(g.isph_fallback[i]) : 0.0;
       const double psi_i = v.psi[i];
       const double uxi = ux[i], uyi = uy[i], uzi = uz[i];
       const uint32_t* nb = nbrs.data();
@@ -364,7 +369,12 @@ bool isph_matrix(const Particles& p, std::size_t i, std::span<const uint32_t> nb
                  double cond_max, double c[6]) {
   const detail::GasView v(p);
   const detail::Wrap wrap(p.box);
-  return kernels::with_kernel(kernel, [&](auto k) { return tau_inverse<decltype(k)>(i, nbrs, v, wrap, cond_max, c); });
+  const bool ok = kernels::with_kernel(kernel, [&](auto k) { return tau_inverse<decltype(k)>(i, nbrs, v, wrap, cond_max, c); });
+  if (ok) {
+    const double s = 1.0 / (p.gas.h[i] * p.gas.h[i]);
+    for (int a = 0; a < 6; ++a) c[a] *= s;
+  }
+  return ok;
 }
 
 void compute_matrices(Particles& p, const tree::NeighbourList& nl, std::span<const uint32_t> idx,
@@ -439,13 +449,14 @@ void compute_jump_weights(Particles& p, const tree::NeighbourList& nl, std::span
       const double t[6] = {t0, t1, t2, t3, t4, t5}, b[3] = {b0, b1, b2};
       double on = 0;
       if (grad) {
-        // h |C b|: the ISPH gradient (eqs. 8-10) of ln V, dimensionless; 0 where tau is singular.
+        // h |C b| = |(h^2 C) b| / h: the ISPH gradient (eqs. 8-10) of ln V, dimensionless; 0 where
+        // tau is singular.
         double c[6];
         if (invert_tau(t, hinv, hp.isph_condition_max, c)) {
           const double gx = c[0] * b[0] + c[1] * b[1] + c[2] * b[2];
           const double gy = c[1] * b[0] + c[3] * b[1] + c[4] * b[2];
           const double gz = c[2] * b[0] + c[4] * b[1] + c[5] * b[2];
-          const double q = v.h[i] * std::sqrt(gx * gx + gy * gy + gz * gz);
+          const double q = hinv * std::sqrt(gx * gx + gy * gy + gz * gz);  // c = h^2 C
           on = gradients::ramp(q, hp.jump_gradient_lo, hp.jump_gradient_hi);
         }
       } else {

@@ -123,8 +123,9 @@ struct HydroParams {
   }
   // hydro.isph_inactive_matrices: true = "current", C of the inactive neighbours recomputed at
   // every force evaluation of the active ones (Simulation::update_neighbour_matrices); false =
-  // "last_step" (kept from their own last step; for comparison).
-  bool isph_current_matrices = true;
+  // "scaled" (default): their stored h^2 C (GasFields::c) from their own last step, which the
+  // pair loops divide by the drifted h^2 (no search, no tau).
+  bool isph_current_matrices = false;
   // Not in the configuration: solver controls.
   DensitySolver density_solver = DensitySolver::Newton;
   SmoothingLengthRule h_rule = SmoothingLengthRule::NeighbourNumber;

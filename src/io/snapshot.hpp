@@ -9,7 +9,7 @@
 //   (uint64); TimeBin (int8); TiBegin, TiEnd (int64); PartType0 also Density, SmoothingLength,
 //   InternalEnergy, Entropy, ViscosityAlpha, VelocityDivergence, VelocityCurl (N,3), Omega,
 //   EntropyRate, Pressure, SoundSpeed, VelocityDivergenceOld, BalsaraFactor, SignalVelocity,
-//   ViscosityAlphaLocal, ISPHInverseTau (N,6: xx xy xz yy yz zz), ISPHFallback (uint8),
+//   ViscosityAlphaLocal, ISPHNormalisedInverseTau (N,6: h^2 tau^-1, xx xy xz yy yz zz), ISPHFallback (uint8),
 //   ConductionRate, and under their Header flags (SnapshotMeta::flag_*; also without the flag
 //   when not all 0): Metallicity (Flag_Metals), StarFormationRate and InitialMass (Flag_Sfr),
 //   ElectronAbundance (Flag_Cooling); PartType4 also StellarFormationTime, InitialMass, Metallicity (always; and

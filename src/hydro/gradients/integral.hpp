@@ -24,12 +24,12 @@ struct Integral {
   static inline double volume(double mj, double /*rho_i*/, double rho_j) { return mj / rho_j; }
 
   // The vector replacing grad_i W_ij for particle k's data (k = i: A_ij(h_i); k = j: A~_ij(h_j)).
-  // c0..c5 = C(k) as xx, xy, xz, yy, yz, zz; fb = isph_fallback[k]; hinv = 1/h_k; rinv = 1/r
-  // (0 for r = 0).
+  // c0..c5 = C(k) as xx, xy, xz, yy, yz, zz, times cs (cs = 1/h_k^2 turns the stored h_k^2 C of
+  // GasFields::c into C); fb = isph_fallback[k]; hinv = 1/h_k; rinv = 1/r (0 for r = 0).
   template <class K>
   static inline G3 A(double c0, double c1, double c2, double c3, double c4, double c5, double fb,
-                     double dx, double dy, double dz, double r, double rinv, double hinv) {
-    const double w = w_of<K>(r, hinv);
+                     double dx, double dy, double dz, double r, double rinv, double hinv, double cs = 1.0) {
+    const double w = cs * w_of<K>(r, hinv);
     const double g = -fb * dwdr_of<K>(r, hinv) * rinv;
     return {(c0 * w + g) * dx + c1 * w * dy + c2 * w * dz,
             c1 * w * dx + (c3 * w + g) * dy + c4 * w * dz,

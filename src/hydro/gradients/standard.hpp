@@ -18,7 +18,7 @@ struct Standard {
 
   template <class K>
   static inline G3 A(double, double, double, double, double, double, double, double dx, double dy,
-                     double dz, double r, double rinv, double hinv) {
+                     double dz, double r, double rinv, double hinv, double /*cs*/ = 1.0) {
     const double g = -dwdr_of<K>(r, hinv) * rinv;
     return {g * dx, g * dy, g * dz};
   }
