@@ -86,10 +86,12 @@ struct Extra {
 // N_ac = sum_j V_j (v_j - v_i)_a Delta_c W_ij, accumulated beside tau (the same V_j W_ij) and
 // multiplied by C once tau is inverted; the drift and acceleration traces likewise with the
 // symmetric parts of their sums (C is symmetric). The drift trace takes the forces' pair vector,
-// (1 - w) A + w (A . r^) r^ with the pair's central weight w (Central = true), still linear in C:
+// (1 - w) A + w (A . r^) r^ with the pair's central weight w (Cen = 1), still linear in C:
 // its sum is sym((1 - w) q Delta^T + w (q . Delta) Delta Delta^T / r^2) V W. Returns false, with
 // out untouched, where tau falls back (the two-pass gradient_kernel then takes the kernel gradient).
-template <class K, bool Drift, bool Acc, bool Central>
+// Cen = 2 (hydro.isph_jump_target = "kernel"): the target is the kernel gradient instead, whose
+// part of the trace is a scalar sum beside the C-linear ones.
+template <class K, bool Drift, bool Acc, int Cen>
 inline bool fused_gradient_kernel(std::size_t i, std::span<const uint32_t> nbrs, const detail::GasView& v,
                                   const detail::Wrap& wrap, double cond_max, GradOut& out, const Extra& e,
                                   const gradients::CentralRule& cen) {
@@ -104,8 +106,7 @@ inline bool fused_gradient_kernel(std::size_t i, std::span<const uint32_t> nbrs,
   double nxx = 0, nxy = 0, nxz = 0, nyx = 0, nyy = 0, nyz = 0, nzx = 0, nzy = 0, nzz = 0;
   double dxx = 0, dxy = 0, dxz = 0, dyy = 0, dyz = 0, dzz = 0;  // drift: sym(sum V (w_j - w_i) Delta W)
   double axx = 0, axy = 0, axz = 0, ayy = 0, ayz = 0, azz = 0;  // accelerations, the same
-  double dk = 0;  // drift, the kernel target's part (CentralRule::kernel)
-  const double km = cen.kernel;
+  double dk = 0;  // drift, the kernel target's part (Cen = 2)
 #pragma omp simd reduction(+ : txx, txy, txz, tyy, tyz, tzz, nxx, nxy, nxz, nyx, nyy, nyz, nzx, nzy, nzz, \
                            dxx, dxy, dxz, dyy, dyz, dzz, axx, axy, axz, ayy, ayz, azz, dk)
   for (std::size_t k = 0; k < n; ++k) {
@@ -133,13 +134,14 @@ inline bool fused_gradient_kernel(std::size_t i, std::span<const uint32_t> nbrs,
     nzz += uz * wdz;
     if constexpr (Drift) {
       const double qx = wx[j] - wxi, qy = wy[j] - wyi, qz = wz[j] - wzi;
-      if constexpr (Central) {
+      if constexpr (Cen > 0) {
         const double om = gradients::central_weight(cen, v.psi[i], v.psi[j]), f = 1.0 - om;
         const double rinv = r > 0 ? 1.0 / r : 0.0;
         const double qdw = qx * wdx + qy * wdy + qz * wdz;
-        const double qd = (1.0 - km) * om * qdw * rinv * rinv;
+        const double qd = (Cen == 2 ? 0.0 : om * qdw * rinv * rinv);
         // kernel target: V_j (q . Delta) kg, a scalar beside the C-linear sums
-        dk += km * om * v.m[j] / v.rho[j] * (qx * dx + qy * dy + qz * dz) * (-gradients::dwdr_of<K>(r, hinv) * rinv);
+        if constexpr (Cen == 2)
+          dk += om * v.m[j] / v.rho[j] * (qx * dx + qy * dy + qz * dz) * (-gradients::dwdr_of<K>(r, hinv) * rinv);
         dxx += f * qx * wdx + qd * dx * dx;
         dyy += f * qy * wdy + qd * dy * dy;
         dzz += f * qz * wdz + qd * dz * dz;
@@ -200,8 +202,10 @@ inline void gradient_kernel(std::size_t i, std::span<const uint32_t> nbrs,
                             GradOut& out, const Extra& e = {}, const gradients::CentralRule& cen = {}) {
   const double *wx = e.wx, *wy = e.wy, *wz = e.wz, *ax = e.ax, *ay = e.ay, *az = e.az;
   if constexpr (S::needs_matrix) {
-    const bool fused = Drift && cen.any() ? fused_gradient_kernel<K, Drift, Acc, true>(i, nbrs, v, wrap, cond_max, out, e, cen)
-                                          : fused_gradient_kernel<K, Drift, Acc, false>(i, nbrs, v, wrap, cond_max, out, e, cen);
+    const bool fused =
+        !(Drift && cen.any()) ? fused_gradient_kernel<K, Drift, Acc, 0>(i, nbrs, v, wrap, cond_max, out, e, cen)
+        : cen.kernel > 0      ? fused_gradient_kernel<K, Drift, Acc, 2>(i, nbrs, v, wrap, cond_max, out, e, cen)
+                              : fused_gradient_kernel<K, Drift, Acc, 1>(i, nbrs, v, wrap, cond_max, out, e, cen);
     if (fused) return;
     // tau is ill-conditioned (the one-pass kernel found it so): the kernel gradient, C = 0.
     for (double& c : out.c) c = 0;
