@@ -48,20 +48,17 @@ HydroParams HydroParams::from_config(const Config& cfg) {
   p.continuity_ics_density = cfg.get_string("hydro.continuity_initial_density") == "ics";
   p.isph_central = cfg.get_string("hydro.isph_pair_terms") == "central";
   p.isph_central_jumps = cfg.get_string("hydro.isph_pair_terms") == "jumps";
-  p.jump_ratio_lo = cfg.get_float("hydro.isph_jump_ratio_min");
-  p.jump_ratio_hi = cfg.get_float("hydro.isph_jump_ratio_max");
-  if (!(p.jump_ratio_hi > p.jump_ratio_lo))
-    throw ConfigError(cfg.source(), "hydro.isph_jump_ratio_max", "must exceed hydro.isph_jump_ratio_min");
+  // A ramp's two ends (the jump switches, gradients::ramp): base_min < base_max.
+  const auto ramp_ends = [&](const std::string& base, double& lo, double& hi) {
+    lo = cfg.get_float(base + "_min");
+    hi = cfg.get_float(base + "_max");
+    if (!(hi > lo)) throw ConfigError(cfg.source(), base + "_max", "must exceed " + base + "_min");
+  };
+  ramp_ends("hydro.isph_jump_ratio", p.jump_ratio_lo, p.jump_ratio_hi);
   p.jump_gradient = cfg.get_string("hydro.isph_jump_detector") == "volume_gradient";
   p.jump_kernel_target = cfg.get_string("hydro.isph_jump_target") == "kernel";
-  p.jump_gradient_lo = cfg.get_float("hydro.isph_jump_gradient_min");
-  p.jump_gradient_hi = cfg.get_float("hydro.isph_jump_gradient_max");
-  if (!(p.jump_gradient_hi > p.jump_gradient_lo))
-    throw ConfigError(cfg.source(), "hydro.isph_jump_gradient_max", "must exceed hydro.isph_jump_gradient_min");
-  p.jump_pressure_lo = cfg.get_float("hydro.isph_jump_pressure_min");
-  p.jump_pressure_hi = cfg.get_float("hydro.isph_jump_pressure_max");
-  if (!(p.jump_pressure_hi > p.jump_pressure_lo))
-    throw ConfigError(cfg.source(), "hydro.isph_jump_pressure_max", "must exceed hydro.isph_jump_pressure_min");
+  ramp_ends("hydro.isph_jump_gradient", p.jump_gradient_lo, p.jump_gradient_hi);
+  ramp_ends("hydro.isph_jump_pressure", p.jump_pressure_lo, p.jump_pressure_hi);
   p.isph_current_matrices = cfg.get_string("hydro.isph_inactive_matrices") == "current";
   if (cfg.has("hydro.isph_energy_correction"))
     cfg.fail("hydro.isph_energy_correction",
