@@ -105,8 +105,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   const std::size_t n = P.size();
-  std::printf("# bench_gravity N = %zu, threads = %d, leaf size %d, groups of <= 32 targets%s\n", n, threads, leaf,
-              from_files ? (", particles of " + dir + "/{plummer,periodic}.hdf5").c_str() : "");
+  std::printf("# bench_gravity N = %zu, threads = %d, leaf size %d, groups of <= %u targets / %u points%s\n", n, threads, leaf,
+              TreeParams{}.group_targets, TreeParams{}.group_points, from_files ? (", particles of " + dir + "/{plummer,periodic}.hdf5").c_str() : "");
 
   // ---- tree, Plummer sphere ----
   std::vector<double> eps(n, 0.01);

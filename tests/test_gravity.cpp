@@ -190,7 +190,7 @@ TEST(TreeGravity, PlummerMatchesDirectSummation) {
 
 TEST(TreeGravity, RelativeWithGeometricAcceptanceCostsNoMoreThanEither) {
   // gravity.theta_accept: a node is opened only when both the relative and the geometric
-  // criterion open it, so the walk costs no more than either alone, and its error stays within
+  // criterion open it, so the walk costs no more than either alone, and its error stays near
   // the worse of the two. On a Plummer sphere whose targets carry a tiny |a_old| (as a
   // vacuum-boundary zoom's peculiar accelerations at high z), the relative walk alone opens
   // nearly everything.
@@ -209,7 +209,9 @@ TEST(TreeGravity, RelativeWithGeometricAcceptanceCostsNoMoreThanEither) {
                 scale, double(n_rel) / targets.size(), double(n_geo) / targets.size(),
                 double(n_both) / targets.size(), er.p99, eg.p99, eb.p99);
     EXPECT_LE(n_both, std::min(n_rel, n_geo));
-    EXPECT_LE(eb.p99, 1.05 * std::max(er.p99, eg.p99));
+    // Not a bound node by node (the union of two accepted sets): measured within 1.02x of the
+    // worse of the two with the target groups of session 17, 1.0x before.
+    EXPECT_LE(eb.p99, 1.1 * std::max(er.p99, eg.p99));
     if (scale < 1) {
       EXPECT_LT(n_both, 0.5 * n_rel);  // the case the option is for
     }

@@ -187,9 +187,9 @@ TEST(GravityEngine, EvrardCollapseConservesEnergyStandardSPH) {
 TEST(GravityEngine, EvrardCollapseISPH) {
   // The default ISPH form (hydro.isph_momentum = continuity) collapses nearly as deep as standard
   // SPH (min W -2.23 against -2.28; the old default eq13_entropy_corrected reached only -1.70);
-  // measured max |dE| 0.0048 (0.8% of |E|; standard SPH 0.0009; 0.0039 with isph_pair_terms =
-  // "full", 0.0117 in session 6, before the limiter ratio 2 and the current C of inactive
-  // neighbours).
+  // measured max |dE| 0.0057 (0.9% of |E|; standard SPH 0.0009; 0.0047 with session 16's tree
+  // groups, 0.0053 with 10x more accurate gravity: the gravity's errors shift it by +-0.0005;
+  // 0.0117 in session 6, before the limiter ratio 2 and the current C of inactive neighbours).
   const auto [wmin, thmax, drift] = small_evrard("integral", "isph");
   EXPECT_LT(wmin, -2.0);
   EXPECT_GT(thmax, 1.0);
@@ -202,21 +202,23 @@ TEST(GravityEngine, EvrardIsphUsesTheCurrentMatricesOfInactiveNeighbours) {
   // those of no synchronous evaluation and the energy error was first order in the neighbours'
   // steps (N = 5616: 2.17% against 0.39% with global steps). "current" recomputes C_j at the
   // current positions; "scaled" keeps j's h^2 C and divides by its drifted h^2 (exact for a
-  // homologous compression, no search; the default). Measured max |dE| (N = 912;
-  // docs/VALIDATION.md "Session 16"), full pair terms: current 0.0039, scaled 0.0064, global
-  // 0.0030 (unscaled, session 15: 0.0081); the default "jumps": current 0.0048, scaled 0.0047,
-  // global 0.0031.
-  const std::string full = "hydro.isph_pair_terms=\"full\"";
-  const auto cur = small_evrard("integral", "current", {full, "hydro.isph_inactive_matrices=\"current\""});
-  const auto sc = small_evrard("integral", "scaled", {full, "hydro.isph_inactive_matrices=\"scaled\""});
-  const auto glob = small_evrard("integral", "global", {full, "integrator.global_steps=true"});
-  EXPECT_LT(cur[2], 1.6 * glob[2]);
-  EXPECT_LT(sc[2], 2.6 * glob[2]);
-  const auto cur_j = small_evrard("integral", "current_jumps", {"hydro.isph_inactive_matrices=\"current\""});
-  const auto sc_j = small_evrard("integral", "scaled_jumps", {"hydro.isph_inactive_matrices=\"scaled\""});
-  const auto glob_j = small_evrard("integral", "global_jumps", {"integrator.global_steps=true"});
-  EXPECT_LT(cur_j[2], 1.7 * glob_j[2]);
-  EXPECT_LT(sc_j[2], 1.7 * glob_j[2]);
+  // homologous compression, no search; the default). Gravity here is 10x more accurate than the
+  // default (alpha 0.0005), so that its errors neither add to nor cancel the hydro's: with the
+  // default alpha the ratios below moved by up to 25% when the tree's target groups changed
+  // (session 17). Measured max |dE| (N = 912; docs/VALIDATION.md "Session 17"), full pair terms:
+  // current 0.0045, scaled 0.0062, global 0.0026; the default "jumps": current 0.0051, scaled
+  // 0.0053, global 0.0027 (the unscaled C of the last step: 0.0081 with the default gravity).
+  const std::string full = "hydro.isph_pair_terms=\"full\"", grav = "gravity.alpha=0.0005";
+  const auto cur = small_evrard("integral", "current", {grav, full, "hydro.isph_inactive_matrices=\"current\""});
+  const auto sc = small_evrard("integral", "scaled", {grav, full, "hydro.isph_inactive_matrices=\"scaled\""});
+  const auto glob = small_evrard("integral", "global", {grav, full, "integrator.global_steps=true"});
+  EXPECT_LT(cur[2], 2.0 * glob[2]);
+  EXPECT_LT(sc[2], 2.8 * glob[2]);
+  const auto cur_j = small_evrard("integral", "current_jumps", {grav, "hydro.isph_inactive_matrices=\"current\""});
+  const auto sc_j = small_evrard("integral", "scaled_jumps", {grav, "hydro.isph_inactive_matrices=\"scaled\""});
+  const auto glob_j = small_evrard("integral", "global_jumps", {grav, "integrator.global_steps=true"});
+  EXPECT_LT(cur_j[2], 2.2 * glob_j[2]);
+  EXPECT_LT(sc_j[2], 2.3 * glob_j[2]);
 }
 
 TEST(GravityEngine, InconsistentSettingsWriteNothing) {

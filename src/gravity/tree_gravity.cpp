@@ -149,10 +149,10 @@ void TreeGravity::set_sources(const tree::Octree& tree, const double* mass, cons
 
 namespace {
 
-// A group of targets (consecutive in tree-slot order, below one node of at most kGroupMax
-// points): one walk with the opening criteria applied to the whole group, then the interaction
-// lists it produced evaluated for each target (vector loops over the lists).
-constexpr uint32_t kGroupMax = 32;  // 16-64 cost within 15% per force accuracy (docs/BENCHMARKS.md)
+// A group of targets (consecutive in tree-slot order, below one node of at most
+// TreeParams::group_targets targets and group_points points): one walk with the opening criteria
+// applied to the whole group, then the interaction lists it produced evaluated for each target
+// (vector loops over the lists).
 
 struct Group {
   uint32_t begin, end;  // range in the slot-sorted target order
@@ -304,8 +304,8 @@ uint64_t TreeGravity::evaluate(std::span<const uint32_t> targets, const double* 
     }
     return 0;
   }
-  // Targets in tree-slot order, cut into groups below nodes of at most kGroupMax points
-  // (spatially compact by construction).
+  // Targets in tree-slot order, cut into groups below nodes of at most group_targets targets and
+  // group_points points (spatially compact by construction).
   std::vector<uint32_t> order(nt);
   for (std::size_t k = 0; k < nt; ++k) order[k] = static_cast<uint32_t>(k);
   std::vector<uint32_t> tslot(nt);
@@ -322,7 +322,7 @@ uint64_t TreeGravity::evaluate(std::span<const uint32_t> targets, const double* 
       st.pop_back();
       if (it.b == it.e) continue;
       const tree::Node& nd = nodes[it.node];
-      if (nd.child < 0 || nd.count <= kGroupMax) {
+      if (nd.child < 0 || (nd.count <= par.group_points && it.e - it.b <= par.group_targets)) {
         groups.push_back({it.b, it.e});
         continue;
       }

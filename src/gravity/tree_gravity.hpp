@@ -23,7 +23,8 @@
 // Q enters).
 //
 // The walk is per group of targets (Barnes 1990's grouping, as in Bonsai and PKDGRAV): targets
-// are sorted into tree-slot order and cut into groups below nodes of at most 32 points; one walk
+// are sorted into tree-slot order and cut into groups below nodes of at most 64 targets and 512
+// points (TreeParams::group_targets / group_points); one walk
 // per group applies the criteria above to the group's bounding box (the distance from a node to
 // the box, never larger than to any of its targets; the relative criterion with the group's
 // smallest |a_old|), so every node a group accepts is one each of its targets would accept on
@@ -53,6 +54,14 @@ struct TreeParams {
   // TreePM short range: r_s > 0 enables the erfc truncation and the cutoff r_cut.
   double r_split = 0;
   double r_cut = 0;
+  // Target groups: the walk descends from the root into a node while it holds more than
+  // group_targets targets or more than group_points points (of all sources). Until session 17
+  // groups were nodes of <= 32 points: with the sparse active sets of individual time steps
+  // (a zoom's few % of the particles) that made ~5 targets per walk. 64 / 512 costs 0.55-0.85x
+  // per target there and 0.93x with every particle a target, at smaller force errors
+  // (bench_gravity_zoom, bench_gravity; docs/BENCHMARKS.md "Session 17").
+  uint32_t group_targets = 64;
+  uint32_t group_points = 512;
 };
 
 struct NodeMoments {
