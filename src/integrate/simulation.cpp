@@ -302,9 +302,12 @@ void Simulation::start_from_ics(InitialConditions ics) {
                cfg_.get_string("hydro.gradients"), cfg_.get_string("hydro.kernel"),
                hp_.neighbours, omp_get_max_threads());
   if (grav_)
-    log_->info("self-gravity: {}{}, opening {} (alpha {}, theta {}), {}", grav_->r_split() > 0 ? "TreePM, mesh " : "tree",
+    log_->info("self-gravity: {}{}, opening {} (alpha {}, theta {}{}), {}", grav_->r_split() > 0 ? "TreePM, mesh " : "tree",
                  grav_->r_split() > 0 ? std::to_string(gp_.pm_grid) + "^3" : std::string(),
                  cfg_.get_string("gravity.opening"), gp_.tree.alpha, gp_.tree.theta,
+                 gp_.tree.opening == gravity::Opening::Relative && gp_.tree.theta_accept > 0
+                     ? fmt::format(", theta_accept {}", gp_.tree.theta_accept)
+                     : std::string(),
                  gp_.tree.quadrupole ? "quadrupole" : "monopole");
   log_->info("timeline: t = {} .. {}, dt_max = {:.6g}, {} bins", timeline_.t_begin, t_end,
                timeline_.dt_max, timeline_.max_bins);
