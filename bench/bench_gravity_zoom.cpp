@@ -4,8 +4,11 @@
 // smallest time steps (TimeBin >= max bin - k: the active sets of the steps where those bins end,
 // which are most steps of a zoom run). For each opening criterion and target grouping: CPU us
 // per target and the median / 99th-percentile relative error of the acceleration against direct
-// summation (same softened kernel, gravity::direct_summation) on a sample of the targets.
+// summation (same softened kernel, gravity::direct_summation) on a sample of the targets, relative
+// to the gravitational acceleration and to the peculiar acceleration that an open comoving run
+// integrates (g + Omega_m H0^2 (x - x_com) / 2).
 // Usage: bench_gravity_zoom SNAPSHOT [threads = 2] [sample = 400] [focus|scan] [G = 43007.1 (GADGET units)]
+//                           [Omega_m = 0.3: the vacuum term of the peculiar-acceleration errors]
 //   "focus" (default): the example's settings before and after session 17 and their neighbours,
 //   best of 5 timings; "scan": geometric theta 0.5-0.7, relative alpha 0.0025-0.02 with
 //   theta_accept 0.5-0.7, groups 32/32 and 64/512 and more, best of 3.
@@ -52,6 +55,7 @@ int main(int argc, char** argv) {
   const int reps = scan ? 3 : 5;
   const bool all_targets = std::getenv("BENCH_ALL_TARGETS") != nullptr;  // also every particle a target
   const double G = argc > 5 ? std::atof(argv[5]) : 43007.1;
+  const double omega_m = argc > 6 ? std::atof(argv[6]) : 0.3;
   omp_set_num_threads(threads);
   SnapshotMeta meta;
   const Particles P = read_snapshot(path, &meta);
@@ -69,6 +73,17 @@ int main(int argc, char** argv) {
 
   TreeParams base;
   base.G = G;
+  // The vacuum term of open comoving runs (zero for periodic boxes or static runs).
+  const double vac = !P.box.any_periodic() && omega_m > 0 ? 0.5 * omega_m * 0.1 * 0.1 : 0.0;
+  Vec3 com{0, 0, 0};
+  {
+    double m = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      m += P.mass[i];
+      com = com + P.mass[i] * Vec3{P.x[i], P.y[i], P.z[i]};
+    }
+    com = (1.0 / m) * com;
+  }
   std::vector<Setting> settings;
   auto add = [&](const char* name, Opening op, double alpha, double theta, double accept, uint32_t gt, uint32_t gp) {
     Setting s{name, base};
@@ -116,9 +131,17 @@ int main(int argc, char** argv) {
     std::vector<double> pref(sample.size());
     direct_summation(P.x.data(), P.y.data(), P.z.data(), P.mass.data(), P.softening.data(), n, P.box, sample_pts,
                      base, ref.data(), pref.data());
+    // A comoving vacuum-boundary zoom integrates the peculiar acceleration g + Omega_m H0^2 (x -
+    // x_com) / 2 (integrate/force_assembly.cpp), which at high z is a small remainder of g: the
+    // tree's error relative to it is what the run feels. H0 = 0.1 in GADGET units.
+    std::vector<Vec3> pec(sample.size());
+    for (std::size_t q = 0; q < sample.size(); ++q) {
+      const uint32_t i = sample_pts[q];
+      pec[q] = ref[q] + vac * Vec3{P.x[i] - com.x, P.y[i] - com.y, P.z[i] - com.z};
+    }
     std::printf("\n## targets: TimeBin >= %d (%zu particles), errors on %zu of them\n", bmax - k, nt, sample.size());
-    std::printf("%-14s %-7s %-6s %-6s %-10s %-12s %-10s %-10s\n", "opening", "alpha", "accept", "group",
-                "cpu us/tgt", "terms/tgt", "median", "99%");
+    std::printf("%-14s %-7s %-6s %-6s %-10s %-12s %-10s %-10s %-10s %-10s\n", "opening", "alpha", "accept", "group",
+                "cpu us/tgt", "terms/tgt", "median", "99%", "pec. med", "pec. 99%");
     std::vector<Vec3> a(nt);
     std::vector<double> phi(nt);
     for (const Setting& s : settings) {
@@ -129,13 +152,16 @@ int main(int argc, char** argv) {
         terms = tg.evaluate(targets, aold.data(), s.par, a.data(), phi.data());
         best = std::min(best, cpu_now() - c0);
       }
-      std::vector<double> e;
-      for (std::size_t q = 0; q < sample.size(); ++q) e.push_back(norm(ref[q] - a[sample[q]]) / norm(ref[q]));
+      std::vector<double> e, ep;
+      for (std::size_t q = 0; q < sample.size(); ++q) {
+        e.push_back(norm(ref[q] - a[sample[q]]) / norm(ref[q]));
+        ep.push_back(norm(ref[q] - a[sample[q]]) / norm(pec[q]));
+      }
       char grp[32];
       std::snprintf(grp, sizeof grp, "%u/%u", s.par.group_targets, s.par.group_points);
-      std::printf("%-14s %-7.4g %-6.2g %-6s %-10.2f %-12.0f %-10.2e %-10.2e\n", s.name, s.par.alpha,
+      std::printf("%-14s %-7.4g %-6.2g %-6s %-10.2f %-12.0f %-10.2e %-10.2e %-10.2e %-10.2e\n", s.name, s.par.alpha,
                   s.par.opening == Opening::Relative ? s.par.theta_accept : s.par.theta, grp, 1e6 * best / nt,
-                  double(terms) / nt, quantile(e, 0.5), quantile(e, 0.99));
+                  double(terms) / nt, quantile(e, 0.5), quantile(e, 0.99), quantile(ep, 0.5), quantile(ep, 0.99));
     }
   }
   return 0;
