@@ -7,11 +7,12 @@
 // summation (same softened kernel, gravity::direct_summation) on a sample of the targets, relative
 // to the gravitational acceleration and to the peculiar acceleration that an open comoving run
 // integrates (g + Omega_m H0^2 (x - x_com) / 2).
-// Usage: bench_gravity_zoom SNAPSHOT [threads = 2] [sample = 400] [focus|scan] [G = 43007.1 (GADGET units)]
-//                           [Omega_m = 0.3: the vacuum term of the peculiar-acceleration errors]
+// G, Omega_m and whether the run was comoving come from the snapshot (its ISPH group and Header).
+// Usage: bench_gravity_zoom SNAPSHOT [threads = 2] [sample = 400] [focus|scan|all]
 //   "focus" (default): the example's settings before and after session 17 and their neighbours,
-//   best of 5 timings; "scan": geometric theta 0.5-0.7, relative alpha 0.0025-0.02 with
-//   theta_accept 0.5-0.7, groups 32/32 and 64/512 and more, best of 3.
+//   best of 5 timings; "all": the same, and every particle a target as a third set; "scan":
+//   geometric theta 0.5-0.7, relative alpha 0.0025-0.02 with theta_accept 0.5-0.7, groups 32/32
+//   and 64/512 and more, best of 3.
 // Example (session 17, docs/BENCHMARKS.md): the 74^3 zoom's snapshot_003 (a = 0.367).
 #include <omp.h>
 
@@ -45,17 +46,19 @@ struct Setting {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: bench_gravity_zoom SNAPSHOT [threads = 2] [sample = 400] [focus|scan] [G = 43007.1]\n");
+    std::fprintf(stderr, "usage: bench_gravity_zoom SNAPSHOT [threads = 2] [sample = 400] [focus|scan|all]\n");
     return 2;
   }
   const std::string path = argv[1];
   const int threads = argc > 2 ? std::atoi(argv[2]) : 2;
   const std::size_t nsample = argc > 3 ? std::strtoul(argv[3], nullptr, 10) : 400;
-  const bool scan = argc > 4 && std::string(argv[4]) == "scan";
+  const std::string mode = argc > 4 ? argv[4] : "focus";
+  if (mode != "focus" && mode != "scan" && mode != "all") {
+    std::fprintf(stderr, "bench_gravity_zoom: unknown mode '%s' (focus, scan or all)\n", mode.c_str());
+    return 2;
+  }
+  const bool scan = mode == "scan", all_targets = mode == "all";
   const int reps = scan ? 3 : 5;
-  const bool all_targets = std::getenv("BENCH_ALL_TARGETS") != nullptr;  // also every particle a target
-  const double G = argc > 5 ? std::atof(argv[5]) : 43007.1;
-  const double omega_m = argc > 6 ? std::atof(argv[6]) : 0.3;
   omp_set_num_threads(threads);
   SnapshotMeta meta;
   const Particles P = read_snapshot(path, &meta);
@@ -72,9 +75,16 @@ int main(int argc, char** argv) {
               meta.time, threads, bmax);
 
   TreeParams base;
-  base.G = G;
-  // The vacuum term of open comoving runs (zero for periodic boxes or static runs).
-  const double vac = !P.box.any_periodic() && omega_m > 0 ? 0.5 * omega_m * 0.1 * 0.1 : 0.0;
+  base.G = meta.units.G;
+  // The vacuum term of open comoving runs, Omega_m H0^2 / 2 as in integrate/force_assembly.cpp,
+  // with H0 = 0.1 in the GADGET units comoving runs use (integrate/simulation.cpp); 0 otherwise.
+  const bool open_comoving = meta.comoving && !P.box.any_periodic();
+  if (open_comoving && meta.units.name != "gadget") {
+    std::fprintf(stderr, "bench_gravity_zoom: a comoving snapshot in '%s' units (H0 is known in GADGET units only)\n",
+                 meta.units.name.c_str());
+    return 2;
+  }
+  const double vac = open_comoving ? 0.5 * meta.omega0 * 0.1 * 0.1 : 0.0;
   Vec3 com{0, 0, 0};
   {
     double m = 0;
@@ -133,13 +143,16 @@ int main(int argc, char** argv) {
                      base, ref.data(), pref.data());
     // A comoving vacuum-boundary zoom integrates the peculiar acceleration g + Omega_m H0^2 (x -
     // x_com) / 2 (integrate/force_assembly.cpp), which at high z is a small remainder of g: the
-    // tree's error relative to it is what the run feels. H0 = 0.1 in GADGET units.
+    // tree's error relative to it is what the run feels.
     std::vector<Vec3> pec(sample.size());
     for (std::size_t q = 0; q < sample.size(); ++q) {
       const uint32_t i = sample_pts[q];
       pec[q] = ref[q] + vac * Vec3{P.x[i] - com.x, P.y[i] - com.y, P.z[i] - com.z};
     }
-    std::printf("\n## targets: TimeBin >= %d (%zu particles), errors on %zu of them\n", bmax - k, nt, sample.size());
+    if (k == 99)
+      std::printf("\n## targets: every particle (%zu), errors on %zu of them\n", nt, sample.size());
+    else
+      std::printf("\n## targets: TimeBin >= %d (%zu particles), errors on %zu of them\n", bmax - k, nt, sample.size());
     std::printf("%-14s %-7s %-6s %-6s %-10s %-12s %-10s %-10s %-10s %-10s\n", "opening", "alpha", "accept", "group",
                 "cpu us/tgt", "terms/tgt", "median", "99%", "pec. med", "pec. 99%");
     std::vector<Vec3> a(nt);

@@ -209,8 +209,8 @@ TEST(TreeGravity, RelativeWithGeometricAcceptanceCostsNoMoreThanEither) {
                 scale, double(n_rel) / targets.size(), double(n_geo) / targets.size(),
                 double(n_both) / targets.size(), er.p99, eg.p99, eb.p99);
     EXPECT_LE(n_both, std::min(n_rel, n_geo));
-    // Not a bound node by node (the union of two accepted sets): measured within 1.02x of the
-    // worse of the two with the target groups of session 17, 1.0x before.
+    // Not a bound node by node (the union of two accepted sets): measured 1.07x the worse of the
+    // two (|a_old| x 1) with the target groups of session 17.
     EXPECT_LE(eb.p99, 1.1 * std::max(er.p99, eg.p99));
     if (scale < 1) {
       EXPECT_LT(n_both, 0.5 * n_rel);  // the case the option is for

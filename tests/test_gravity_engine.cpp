@@ -204,7 +204,7 @@ TEST(GravityEngine, EvrardIsphUsesTheCurrentMatricesOfInactiveNeighbours) {
   // current positions; "scaled" keeps j's h^2 C and divides by its drifted h^2 (exact for a
   // homologous compression, no search; the default). Gravity here is 10x more accurate than the
   // default (alpha 0.0005), so that its errors neither add to nor cancel the hydro's: with the
-  // default alpha the ratios below moved by up to 25% when the tree's target groups changed
+  // default alpha the ratios below moved by up to a third when the tree's target groups changed
   // (session 17). Measured max |dE| (N = 912; docs/VALIDATION.md "Session 17"), full pair terms:
   // current 0.0045, scaled 0.0062, global 0.0026; the default "jumps": current 0.0051, scaled
   // 0.0053, global 0.0027 (the unscaled C of the last step: 0.0081 with the default gravity).

@@ -58,8 +58,8 @@ struct TreeParams {
   // group_targets targets or more than group_points points (of all sources). Until session 17
   // groups were nodes of <= 32 points: with the sparse active sets of individual time steps
   // (a zoom's few % of the particles) that made ~5 targets per walk. At equal opening criterion,
-  // 64 / 512 costs 0.85-0.93x per target there at a quarter to a half of the 99th-percentile
-  // error, and 0.93x with every particle a target (bench_gravity_zoom, bench_gravity;
+  // 64 / 512 costs 0.85-0.92x per target there at a quarter to three quarters of the
+  // 99th-percentile error, and 0.93x with every particle a target (bench_gravity_zoom, bench_gravity;
   // docs/BENCHMARKS.md "Session 17").
   uint32_t group_targets = 64;
   uint32_t group_points = 512;
