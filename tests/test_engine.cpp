@@ -344,6 +344,58 @@ TEST(EngineTimeSteps, CriterionThatSetsEachStepIsCounted) {
   }
 }
 
+// The Morton reorder with individual time steps: due 64 steps after the last one, it is done at
+// the first synchronisation point after that (snapshots are written at synchronisation points).
+// Until session 18 it also had to fall on a step that is a multiple of 64, which a
+// synchronisation point almost never is: a zoom's particles stayed in their ICs' order.
+TEST(EngineReorder, AtTheFirstSynchronisationPointDue) {
+  const std::string base = R"(
+[run]
+t_end = 0.4
+[ics]
+problem = "sedov"
+resolution = 12
+[output]
+dir = "x"
+snapshot_interval = 0.05
+[integrator]
+dt_max = 0.05
+)";
+  auto cfg = testsupport::run_config(base, "reorder_schedule");
+  const std::string dir = cfg.get_string("output.dir");
+  integrate::Simulation sim(cfg, quiet());
+  sim.run();
+  std::vector<int64_t> reorders;
+  int64_t last_step = 0;
+  for (int k = 1; k <= 8; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/snapshot_%03d.hdf5", k);
+    SnapshotMeta meta;
+    read_snapshot(dir + name, &meta);
+    std::printf("snapshot %d: step %ld, last reorder at step %ld\n", k, long(meta.step), long(meta.last_reorder_step));
+    // Snapshots are synchronisation points: a reorder due there was done.
+    EXPECT_LT(meta.step - meta.last_reorder_step, 64) << "snapshot " << k << ": a reorder was due and not done";
+    if (meta.last_reorder_step > 0 && (reorders.empty() || reorders.back() != meta.last_reorder_step)) {
+      if (!reorders.empty()) {
+        EXPECT_GE(meta.last_reorder_step - reorders.back(), 64);
+      }
+      reorders.push_back(meta.last_reorder_step);
+    }
+    last_step = meta.step;
+  }
+  EXPECT_GT(last_step, 4 * 64);
+  EXPECT_GE(reorders.size(), 3u);
+  // A restart from snapshot 4 (whose last reorder lies before it) reorders at the same steps as
+  // the continuous run: it reads the last reorder's step from the snapshot.
+  auto cfg_b = testsupport::run_config(base, "reorder_schedule_restart");
+  integrate::RunOptions ro = quiet();
+  ro.restart_snapshot = dir + "/snapshot_004.hdf5";
+  integrate::Simulation b(cfg_b, ro);
+  b.run();
+  EXPECT_EQ(sim.steps(), b.steps());
+  ASSERT_EQ(testsupport::first_difference(sim.particles(), b.particles()), "");
+}
+
 class EngineRestart : public ::testing::TestWithParam<const char*> {};
 
 // Both the default ISPH form and hydro.isph_momentum = "continuity" (whose density is a state

@@ -90,6 +90,7 @@ void Simulation::write_snapshot(int index) {
   meta.hubble_param = units_.hubble;
   meta.used_parameters = cfg_.to_toml();
   meta.step = step_;
+  meta.last_reorder_step = last_reorder_step_;
   meta.ti_current = ti_current_;
   meta.dt_max = timeline_.dt_max;
   meta.max_bins = timeline_.max_bins;

@@ -94,14 +94,20 @@ void Simulation::collect_active() {
 }
 
 void Simulation::maybe_reorder() {
-  // Every 64 steps, at a synchronisation point (every particle starts a step now), the
-  // space-filling-curve order of each type is restored (reorder).
-  if (step_ % 64 != 0 || ti_current_ >= timeline_.ti_end) return;
+  // At the first synchronisation point (every particle starts a step now) 64 or more steps after
+  // the last reorder, the space-filling-curve order of each type is restored (reorder). Until
+  // session 18 it had to fall on a step that is a multiple of 64, which with individual time
+  // steps (a synchronisation point every ~10^2 steps) almost never happened: the particles of the
+  // 74^3 zoom drifted out of Morton order for thousands of steps, the neighbour searches' groups of
+  // consecutive targets lost their coherence and every list needed a full sort (2x the search
+  // cost; docs/BENCHMARKS.md, session 18). last_reorder_step_ goes into snapshots for restarts.
+  if (step_ - last_reorder_step_ < 64 || ti_current_ >= timeline_.ti_end) return;
   for (std::size_t i = 0; i < p_.size(); ++i)
     if (p_.ti_begin[i] != ti_current_) return;
   predict_all_gas();  // (a no-op at a synchronisation point: everyone was just updated)
   const auto t = phases_.scope("reorder");
   reorder();
+  last_reorder_step_ = step_;
   nl_owner_.clear();  // lists refer to the old order; rebuilt by the next force step
   gas_tree_valid_ = false;
 }

@@ -211,6 +211,7 @@ void Simulation::start_from_ics(InitialConditions ics) {
   timeline_.ti_end = static_cast<int64_t>(n0) * timeline_.ticks_per_bin0();
   ti_current_ = 0;
   step_ = 0;
+  last_reorder_step_ = 0;  // the reorder below
   if (snapshot_interval_ > 0) {
     const double k = std::max(1.0, std::round(snapshot_interval_ / timeline_.dt_max));
     snap_ticks_ = static_cast<int64_t>(k) * timeline_.ticks_per_bin0();
@@ -333,6 +334,7 @@ void Simulation::start_from_restart(Particles p, const SnapshotMeta& meta) {
   timeline_.ti_end = static_cast<int64_t>(n0) * timeline_.ticks_per_bin0();
   ti_current_ = meta.ti_current;
   step_ = meta.step;
+  last_reorder_step_ = meta.last_reorder_step;
   if (sources_) {
     physics::SourceBudget b;
     b.radiated = meta.radiated_energy;

@@ -197,6 +197,7 @@ class Simulation {
   std::string out_dir_;
   int64_t ti_current_ = 0;
   int64_t step_ = 0;
+  int64_t last_reorder_step_ = 0;  // maybe_reorder: the next reorder is due 64 steps after it
   double snapshot_interval_ = 0, energy_interval_ = 0;
   int64_t snap_ticks_ = 0;             // snapshot spacing in ticks (0: only t_end)
   double next_energy_time_ = 0;

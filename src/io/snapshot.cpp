@@ -315,6 +315,7 @@ void write_snapshot(const std::string& path, const Particles& pc, const Snapshot
     const Group is = root.create_group("ISPH");
     is.write_attr_string("code_version", kCodeVersion);
     is.write_attr<int64_t>("step", meta.step);
+    is.write_attr<int64_t>("last_reorder_step", meta.last_reorder_step);
     is.write_attr<int64_t>("ti_current", meta.ti_current);
     is.write_attr<double>("dt_max", meta.dt_max);
     is.write_attr<int32_t>("max_bins", meta.max_bins);
@@ -389,6 +390,7 @@ Particles read_snapshot(const std::string& path, SnapshotMeta* meta_out, Storage
   meta.omega_lambda = hd.omega_lambda;
   meta.hubble_param = hd.hubble_param;
   meta.step = is.read_attr<int64_t>("step");
+  meta.last_reorder_step = is.has_attr("last_reorder_step") ? is.read_attr<int64_t>("last_reorder_step") : meta.step;
   meta.ti_current = is.read_attr<int64_t>("ti_current");
   meta.dt_max = is.read_attr<double>("dt_max");
   meta.max_bins = is.read_attr<int32_t>("max_bins");

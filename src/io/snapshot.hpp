@@ -36,6 +36,10 @@ struct SnapshotMeta {
   UnitSystem units;
   std::string used_parameters;  // TOML text
   int64_t step = 0;
+  // The step of the last Morton reorder of the particles (integrate/propagator.cpp: the next one
+  // is due 64 steps later, at a synchronisation point). Snapshots before session 18 lack it: it
+  // reads as `step` then.
+  int64_t last_reorder_step = 0;
   int64_t ti_current = 0;
   double dt_max = 0;
   int max_bins = 0;

@@ -406,6 +406,26 @@ struct Range {
   }
 };
 
+// Sorts a list found in tree order into index order. The simulation restores the Morton order
+// of the particles at every synchronisation point (integrate/propagator.cpp), so the tree order
+// stays close to the index order and an insertion sort is nearly linear; std::sort took a third
+// of the list building on a zoom's gas (docs/BENCHMARKS.md, session 18). Points far from that
+// order (a foreign snapshot's) exhaust the insertion sort's budget of moves and go to std::sort.
+void sort_near_sorted(uint32_t* o, std::size_t c) {
+  std::size_t budget = 4 * c + 64;
+  for (std::size_t a = 1; a < c; ++a) {
+    const uint32_t v = o[a];
+    std::size_t b = a;
+    for (; b > 0 && o[b - 1] > v; --b) o[b] = o[b - 1];
+    o[b] = v;
+    if (a - b > budget) {
+      std::sort(o, o + c);
+      return;
+    }
+    budget -= a - b;
+  }
+}
+
 // For each 4-bit mask, the byte shuffle that packs the selected 32-bit lanes to the front.
 struct CompactLut {
   alignas(16) uint8_t b[16][16];
@@ -665,7 +685,7 @@ struct ListBuilder {
           c += d2 < lim2 ? 1 : 0;
         }
       }
-      if (idx) std::sort(o, o + c);
+      if (idx) sort_near_sorted(o, c);
       out.n += c;
       cnt[k] = c;
     }
