@@ -81,7 +81,7 @@ void TreeGravity::set_sources(const tree::Octree& tree, const double* mass, cons
     slot_eps_[s] = softening[i];
     slot_of_[i] = static_cast<uint32_t>(s);
   }
-  mom_.assign(nodes.size(), NodeMoments{});
+  mom_.resize(nodes.size());  // every field of every node is written below (no fill: 120 B per node per step)
   const double *X = tree.slot_x(), *Y = tree.slot_y(), *Z = tree.slot_z();
   // Leaves from their points (independent, parallel); then internal nodes bottom-up: children
   // always have larger indices than their parent, so a reverse sweep sees children first.
@@ -92,6 +92,7 @@ void TreeGravity::set_sources(const tree::Octree& tree, const double* mass, cons
     NodeMoments& m = mom_[k];
     m.len = std::max({nd.hi.x - nd.lo.x, nd.hi.y - nd.lo.y, nd.hi.z - nd.lo.z});
     m.centre = 0.5 * (nd.lo + nd.hi);
+    for (double& v : m.s) v = 0;
     if (nd.child >= 0) continue;
     double M = 0, cx = 0, cy = 0, cz = 0, em = 0;
     const uint32_t e = nd.first + nd.count;
