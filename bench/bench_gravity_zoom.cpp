@@ -95,8 +95,10 @@ int main(int argc, char** argv) {
     com = (1.0 / m) * com;
   }
   std::vector<Setting> settings;
-  auto add = [&](const char* name, Opening op, double alpha, double theta, double accept, uint32_t gt, uint32_t gp) {
+  auto add = [&](const char* name, Opening op, double alpha, double theta, double accept, uint32_t gt, uint32_t gp,
+                 bool single = true) {
     Setting s{name, base};
+    s.par.single_precision = single;
     s.par.opening = op;
     s.par.alpha = alpha;
     s.par.theta = theta;
@@ -106,10 +108,11 @@ int main(int argc, char** argv) {
     settings.push_back(s);
   };
   // The zoom example's setting until session 17 first, then the scan (groups: targets / points).
-  add("relative+0.5", Opening::Relative, 0.005, 0.5, 0.5, 32, 32);
+  add("relative+0.5", Opening::Relative, 0.005, 0.5, 0.5, 32, 32, false);
   if (!scan) {
     add("geometric 0.7", Opening::Geometric, 0, 0.7, 0, 64, 512);
-    add("relative+0.5", Opening::Relative, 0.01, 0.5, 0.5, 64, 512);
+    add("relative+0.5", Opening::Relative, 0.01, 0.5, 0.5, 64, 512, false);  // the examples, sessions 17-18
+    add("relative+0.5", Opening::Relative, 0.01, 0.5, 0.5, 64, 512);  // the same in single precision
     add("relative+0.7", Opening::Relative, 0.005, 0.5, 0.7, 64, 512);
     add("relative+0.7", Opening::Relative, 0.01, 0.5, 0.7, 64, 512);
     add("relative+0.7", Opening::Relative, 0.01, 0.5, 0.7, 32, 32);
@@ -153,7 +156,7 @@ int main(int argc, char** argv) {
       std::printf("\n## targets: every particle (%zu), errors on %zu of them\n", nt, sample.size());
     else
       std::printf("\n## targets: TimeBin >= %d (%zu particles), errors on %zu of them\n", bmax - k, nt, sample.size());
-    std::printf("%-14s %-7s %-6s %-6s %-10s %-12s %-10s %-10s %-10s %-10s\n", "opening", "alpha", "accept", "group",
+    std::printf("%-14s %-7s %-6s %-6s %-4s %-10s %-12s %-10s %-10s %-10s %-10s\n", "opening", "alpha", "accept", "group", "fp",
                 "cpu us/tgt", "terms/tgt", "median", "99%", "pec. med", "pec. 99%");
     std::vector<Vec3> a(nt);
     std::vector<double> phi(nt);
@@ -172,8 +175,9 @@ int main(int argc, char** argv) {
       }
       char grp[32];
       std::snprintf(grp, sizeof grp, "%u/%u", s.par.group_targets, s.par.group_points);
-      std::printf("%-14s %-7.4g %-6.2g %-6s %-10.2f %-12.0f %-10.2e %-10.2e %-10.2e %-10.2e\n", s.name, s.par.alpha,
-                  s.par.opening == Opening::Relative ? s.par.theta_accept : s.par.theta, grp, 1e6 * best / nt,
+      std::printf("%-14s %-7.4g %-6.2g %-6s %-4s %-10.2f %-12.0f %-10.2e %-10.2e %-10.2e %-10.2e\n", s.name, s.par.alpha,
+                  s.par.opening == Opening::Relative ? s.par.theta_accept : s.par.theta, grp,
+                  s.par.single_precision && !P.box.any_periodic() ? "32" : "64", 1e6 * best / nt,
                   double(terms) / nt, quantile(e, 0.5), quantile(e, 0.99), quantile(ep, 0.5), quantile(ep, 0.99));
     }
   }

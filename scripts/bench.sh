@@ -13,3 +13,11 @@ if [ -x "$BUILD/bench/bench_cooling" ]; then
   ISPH_COOLING_DIR=${ISPH_COOLING_DIR:-$(dirname "$0")/../../shared/data/cooling/sutherland-dopita-1993} \
     "$BUILD/bench/bench_cooling" --benchmark_min_time=0.2 || true
 fi
+# A run's own snapshot (e.g. the 74^3 zoom's snapshot_003): gravity and neighbour searches on its
+# particles and active sets (bench_gravity_zoom, bench_lists_zoom; docs/BENCHMARKS.md, sessions 17-18).
+if [ -n "${ISPH_BENCH_SNAPSHOT:-}" ]; then
+  echo "== bench_gravity_zoom $ISPH_BENCH_SNAPSHOT"
+  "$BUILD/bench/bench_gravity_zoom" "$ISPH_BENCH_SNAPSHOT" 2
+  echo "== bench_lists_zoom $ISPH_BENCH_SNAPSHOT"
+  "$BUILD/bench/bench_lists_zoom" "$ISPH_BENCH_SNAPSHOT" 2
+fi

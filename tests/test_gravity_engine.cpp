@@ -203,20 +203,22 @@ TEST(GravityEngine, EvrardIsphUsesTheCurrentMatricesOfInactiveNeighbours) {
   // steps (N = 5616: 2.17% against 0.39% with global steps). "current" recomputes C_j at the
   // current positions; "scaled" keeps j's h^2 C and divides by its drifted h^2 (exact for a
   // homologous compression, no search; the default). Gravity here is 10x more accurate than the
-  // default (alpha 0.0005), so that its errors neither add to nor cancel the hydro's: with the
-  // default alpha the ratios below moved by up to a third when the tree's target groups changed
-  // (session 17). Measured max |dE| (N = 912; docs/VALIDATION.md "Session 17"), full pair terms:
+  // default (alpha 0.0005) and in double precision, so that its errors neither add to nor cancel
+  // the hydro's: with the default alpha the ratios below moved by up to a third when the tree's
+  // target groups changed (session 17), and with the single-precision terms (~1e-6 relative) by
+  // a fifth (session 18: global 0.0021, scaled 0.0074 with full pair terms). Measured max |dE| (N = 912; docs/VALIDATION.md "Session 17"), full pair terms:
   // current 0.0045, scaled 0.0062, global 0.0026; the default "jumps": current 0.0051, scaled
   // 0.0053, global 0.0027 (the unscaled C of the last step: 0.0081 with the default gravity).
-  const std::string full = "hydro.isph_pair_terms=\"full\"", grav = "gravity.alpha=0.0005";
-  const auto cur = small_evrard("integral", "current", {grav, full, "hydro.isph_inactive_matrices=\"current\""});
-  const auto sc = small_evrard("integral", "scaled", {grav, full, "hydro.isph_inactive_matrices=\"scaled\""});
-  const auto glob = small_evrard("integral", "global", {grav, full, "integrator.global_steps=true"});
+  const std::string full = "hydro.isph_pair_terms=\"full\"", grav = "gravity.alpha=0.0005",
+                    dbl = "gravity.single_precision=false";
+  const auto cur = small_evrard("integral", "current", {grav, dbl, full, "hydro.isph_inactive_matrices=\"current\""});
+  const auto sc = small_evrard("integral", "scaled", {grav, dbl, full, "hydro.isph_inactive_matrices=\"scaled\""});
+  const auto glob = small_evrard("integral", "global", {grav, dbl, full, "integrator.global_steps=true"});
   EXPECT_LT(cur[2], 2.0 * glob[2]);
   EXPECT_LT(sc[2], 2.8 * glob[2]);
-  const auto cur_j = small_evrard("integral", "current_jumps", {grav, "hydro.isph_inactive_matrices=\"current\""});
-  const auto sc_j = small_evrard("integral", "scaled_jumps", {grav, "hydro.isph_inactive_matrices=\"scaled\""});
-  const auto glob_j = small_evrard("integral", "global_jumps", {grav, "integrator.global_steps=true"});
+  const auto cur_j = small_evrard("integral", "current_jumps", {grav, dbl, "hydro.isph_inactive_matrices=\"current\""});
+  const auto sc_j = small_evrard("integral", "scaled_jumps", {grav, dbl, "hydro.isph_inactive_matrices=\"scaled\""});
+  const auto glob_j = small_evrard("integral", "global_jumps", {grav, dbl, "integrator.global_steps=true"});
   EXPECT_LT(cur_j[2], 2.2 * glob_j[2]);
   EXPECT_LT(sc_j[2], 2.3 * glob_j[2]);
 }

@@ -225,6 +225,9 @@ Schema build() {
                    "geometric walk's where |a_old| is tiny (high-z zooms)"),
                0.0, 2.0));
   s.add(def("gravity.quadrupole", T::Bool, true, "quadrupole terms of tree nodes"));
+  s.add(def("gravity.single_precision", T::Bool, true,
+            "tree terms in single precision, coordinates relative to each target group (open boxes without "
+            "TreePM; periodic boxes and TreePM always use double): ~1e-6 relative, far below the tree's error"));
   s.add(choice(def("gravity.softening", T::String, std::string("fixed"),
                    "softening: fixed (softening_length), mass_scaled (eps = 15 kpc (m / 6.2e8 Msun)^(1/3), Sect. 3) or ics (Softening dataset)"),
                {"fixed", "mass_scaled", "ics"}));

@@ -19,6 +19,7 @@ GravityParams GravityParams::from_config(const Config& cfg) {
   p.tree.theta = cfg.get_float("gravity.theta");
   p.tree.theta_accept = cfg.get_float("gravity.theta_accept");
   p.tree.quadrupole = cfg.get_bool("gravity.quadrupole");
+  p.tree.single_precision = cfg.get_bool("gravity.single_precision");
   const std::string soft = cfg.get_string("gravity.softening");
   p.softening = soft == "mass_scaled" ? SofteningRule::MassScaled
                 : soft == "ics"       ? SofteningRule::Ics

@@ -11,14 +11,17 @@
 
 namespace isph::gravity::detail {
 
-struct Radial {
-  double g, g1, g2, g3;
+template <class T>
+struct RadialT {
+  T g, g1, g2, g3;
 };
+using Radial = RadialT<double>;
 
-// Newtonian 1/r.
-inline Radial newtonian(double r) {
-  const double ir = 1.0 / r, ir2 = ir * ir, ir3 = ir2 * ir;
-  return {ir, -ir3, 3.0 * ir3 * ir2, -15.0 * ir3 * ir2 * ir2};
+// Newtonian 1/r (T = float: the tree's single-precision evaluation).
+template <class T>
+inline RadialT<T> newtonian(T r) {
+  const T ir = T(1) / r, ir2 = ir * ir, ir3 = ir2 * ir;
+  return {ir, -ir3, T(3) * ir3 * ir2, T(-15) * ir3 * ir2 * ir2};
 }
 
 // TreePM short range (Springel 2005, eq. 20): g = erfc(r / 2 r_s) / r.

@@ -14,25 +14,29 @@ inline constexpr double kSplineSupport = 2.8;  // h = 2.8 eps (Plummer-equivalen
 
 // Force and potential factors of a unit mass at distance r with spline support h:
 // acceleration = -G m f * (x_target - x_source), potential = G m phi (phi < 0).
-struct SplineFactors {
-  double f;    // ~ 1 / r^3 for r >= h
-  double phi;  // ~ -1 / r for r >= h
+template <class T>
+struct SplineFactorsT {
+  T f;    // ~ 1 / r^3 for r >= h
+  T phi;  // ~ -1 / r for r >= h
 };
+using SplineFactors = SplineFactorsT<double>;
 
 // Branch-free (both pieces are evaluated and one is selected), so that the tree's particle
-// loops vectorise; r = 0 gives the finite central values.
-inline SplineFactors spline_softened(double r, double h) {
-  const double ir = 1.0 / r;
-  const double ih = 1.0 / h, u = r * ih, u2 = u * u;
-  const double ih3 = ih * ih * ih;
-  const double iu = 1.0 / u;
-  const double f_in = ih3 * (10.666666666667 + u2 * (32.0 * u - 38.4));
-  const double p_in = ih * (-2.8 + u2 * (5.333333333333 + u2 * (6.4 * u - 9.6)));
-  const double f_mid = ih3 * (21.333333333333 - 48.0 * u + 38.4 * u2 - 10.666666666667 * u2 * u -
-                              0.066666666667 * iu * iu * iu);
-  const double p_mid =
-      ih * (-3.2 + 0.066666666667 * iu + u2 * (10.666666666667 + u * (-16.0 + u * (9.6 - 2.133333333333 * u))));
-  const bool newton = r >= h, inner = u < 0.5;
+// loops vectorise; r = 0 gives the finite central values. T = float for the tree's
+// single-precision evaluation (TreeParams::single_precision).
+template <class T>
+inline SplineFactorsT<T> spline_softened(T r, T h) {
+  const T ir = T(1) / r;
+  const T ih = T(1) / h, u = r * ih, u2 = u * u;
+  const T ih3 = ih * ih * ih;
+  const T iu = T(1) / u;
+  const T f_in = ih3 * (T(10.666666666667) + u2 * (T(32.0) * u - T(38.4)));
+  const T p_in = ih * (T(-2.8) + u2 * (T(5.333333333333) + u2 * (T(6.4) * u - T(9.6))));
+  const T f_mid = ih3 * (T(21.333333333333) - T(48.0) * u + T(38.4) * u2 - T(10.666666666667) * u2 * u -
+                         T(0.066666666667) * iu * iu * iu);
+  const T p_mid = ih * (T(-3.2) + T(0.066666666667) * iu +
+                        u2 * (T(10.666666666667) + u * (T(-16.0) + u * (T(9.6) - T(2.133333333333) * u))));
+  const bool newton = r >= h, inner = u < T(0.5);
   return {newton ? ir * ir * ir : (inner ? f_in : f_mid), newton ? -ir : (inner ? p_in : p_mid)};
 }
 

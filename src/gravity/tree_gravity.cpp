@@ -2,6 +2,7 @@
 #include "gravity/tree_gravity.hpp"
 
 #include <algorithm>
+#include <type_traits>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -160,29 +161,33 @@ struct Group {
 };
 
 // The per-thread interaction lists of one group: accepted nodes (monopole + second moments)
-// and the points of opened leaves.
+// and the points of opened leaves. T = double: absolute coordinates (periodic boxes take the
+// minimum image per term); T = float (TreeParams::single_precision, open boxes): coordinates
+// relative to `ref`, the group's centre, taken in double before the rounding, so that the float
+// differences keep ~1e-7 of each separation.
+template <class T>
 struct Lists {
   std::vector<int32_t> acc_nodes, open_leaves;  // the walk's result
-  std::vector<double> nx, ny, nz, nm, s0, s1, s2, s3, s4, s5;
-  std::vector<double> px, py, pz, pm, pe;
+  std::vector<T> nx, ny, nz, nm, s0, s1, s2, s3, s4, s5;
+  std::vector<T> px, py, pz, pm, pe;
   std::vector<uint32_t> pid;
   // Copies the accepted nodes' moments and the opened leaves' points into the SoA lists.
   void pack(const std::vector<NodeMoments>& mom, const std::vector<tree::Node>& nodes, const double* X,
-            const double* Y, const double* Z, const double* mass, const double* eps) {
+            const double* Y, const double* Z, const double* mass, const double* eps, const Vec3& ref) {
     const std::size_t nn = acc_nodes.size();
     for (auto* v : {&nx, &ny, &nz, &nm, &s0, &s1, &s2, &s3, &s4, &s5}) v->resize(nn);
     for (std::size_t c = 0; c < nn; ++c) {
       const NodeMoments& m = mom[static_cast<std::size_t>(acc_nodes[c])];
-      nx[c] = m.com.x;
-      ny[c] = m.com.y;
-      nz[c] = m.com.z;
-      nm[c] = m.mass;
-      s0[c] = m.s[0];
-      s1[c] = m.s[1];
-      s2[c] = m.s[2];
-      s3[c] = m.s[3];
-      s4[c] = m.s[4];
-      s5[c] = m.s[5];
+      nx[c] = T(m.com.x - ref.x);
+      ny[c] = T(m.com.y - ref.y);
+      nz[c] = T(m.com.z - ref.z);
+      nm[c] = T(m.mass);
+      s0[c] = T(m.s[0]);
+      s1[c] = T(m.s[1]);
+      s2[c] = T(m.s[2]);
+      s3[c] = T(m.s[3]);
+      s4[c] = T(m.s[4]);
+      s5[c] = T(m.s[5]);
     }
     std::size_t np = 0;
     for (const int32_t l : open_leaves) np += nodes[static_cast<std::size_t>(l)].count;
@@ -192,11 +197,11 @@ struct Lists {
     for (const int32_t l : open_leaves) {
       const tree::Node& nd = nodes[static_cast<std::size_t>(l)];
       for (uint32_t s = nd.first; s < nd.first + nd.count; ++s, ++q) {
-        px[q] = X[s];
-        py[q] = Y[s];
-        pz[q] = Z[s];
-        pm[q] = mass[s];
-        pe[q] = eps[s];
+        px[q] = T(X[s] - ref.x);
+        py[q] = T(Y[s] - ref.y);
+        pz[q] = T(Z[s] - ref.z);
+        pm[q] = T(mass[s]);
+        pe[q] = T(eps[s]);
         pid[q] = s;
       }
     }
@@ -206,74 +211,84 @@ struct Lists {
 // One target against a group's lists (G = 1): the accepted nodes' monopole + quadrupole terms
 // (d = x_target - com) and the spline-softened particle terms (pair softening max(eps_i,
 // eps_j); the target itself and, TreePM, pairs beyond r_cut masked). Branch-free vector loops;
-// SR (TreePM short range) multiplies every term by the erfc truncation.
-template <bool SR>
-void eval_target(const Lists& L, const Wrap& w, const detail::TruncationTable& tab, double rs, double rcut2,
-                 bool quad, double xi, double yi, double zi, double eps_i, uint32_t self, Vec3& acc,
-                 double& pot) {
+// SR (TreePM short range, double only) multiplies every term by the erfc truncation. The sums
+// run in T (per vector lane) and are returned in double.
+template <class T, bool SR>
+void eval_target(const Lists<T>& L, const Wrap& w, const detail::TruncationTable& tab, double rs, double rcut2_d,
+                 bool quad, T xi, T yi, T zi, T eps_i, uint32_t self, Vec3& acc, double& pot) {
+  static_assert(!SR || std::is_same_v<T, double>, "the TreePM short range is evaluated in double");
+  constexpr bool wrap = std::is_same_v<T, double>;  // the float lists are relative (open boxes)
   const std::size_t nn = L.nm.size(), np = L.pm.size();
-  const double *NX = L.nx.data(), *NY = L.ny.data(), *NZ = L.nz.data(), *NM = L.nm.data();
-  const double *S0 = L.s0.data(), *S1 = L.s1.data(), *S2 = L.s2.data(), *S3 = L.s3.data(),
-               *S4 = L.s4.data(), *S5 = L.s5.data();
-  const double *PX = L.px.data(), *PY = L.py.data(), *PZ = L.pz.data(), *PM = L.pm.data(), *PE = L.pe.data();
+  const T *NX = L.nx.data(), *NY = L.ny.data(), *NZ = L.nz.data(), *NM = L.nm.data();
+  const T *S0 = L.s0.data(), *S1 = L.s1.data(), *S2 = L.s2.data(), *S3 = L.s3.data(), *S4 = L.s4.data(),
+          *S5 = L.s5.data();
+  const T *PX = L.px.data(), *PY = L.py.data(), *PZ = L.pz.data(), *PM = L.pm.data(), *PE = L.pe.data();
   const uint32_t* PID = L.pid.data();
   const double wx = w.wl[0], wy = w.wl[1], wz = w.wl[2], hx = w.hl[0], hy = w.hl[1], hz = w.hl[2];
-  const double inv_rs = SR ? 1.0 / rs : 0.0, q2 = quad ? 1.0 : 0.0;
+  const double inv_rs = SR ? 1.0 / rs : 0.0;
+  const T q2 = quad ? T(1) : T(0), rcut2 = T(rcut2_d), half = T(0.5), support = T(kSplineSupport);
   const double *Et = tab.E.data(), *et = tab.e.data(), idx = tab.inv_dx;
-  double ax = 0, ay = 0, az = 0, ph = 0;
+  T ax = 0, ay = 0, az = 0, ph = 0;
 #pragma omp simd reduction(+ : ax, ay, az, ph)
   for (std::size_t c = 0; c < nn; ++c) {
-    double dx = xi - NX[c], dy = yi - NY[c], dz = zi - NZ[c];
-    dx = Wrap::min_image(dx, hx, wx);
-    dy = Wrap::min_image(dy, hy, wy);
-    dz = Wrap::min_image(dz, hz, wz);
-    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-    detail::Radial g;
-    if constexpr (SR) {
-      double E, e;
-      detail::truncation_lookup(Et, et, idx, r * inv_rs, E, e);
-      g = detail::truncated_from(r, rs, E, e);
-    } else {
-      g = detail::newtonian(r);
+    T dx = xi - NX[c], dy = yi - NY[c], dz = zi - NZ[c];
+    if constexpr (wrap) {
+      dx = Wrap::min_image(dx, hx, wx);
+      dy = Wrap::min_image(dy, hy, wy);
+      dz = Wrap::min_image(dz, hz, wz);
     }
-    const double M = NM[c];
-    const double sdx = S0[c] * dx + S1[c] * dy + S2[c] * dz;
-    const double sdy = S1[c] * dx + S3[c] * dy + S4[c] * dz;
-    const double sdz = S2[c] * dx + S4[c] * dy + S5[c] * dz;
-    const double dsd = dx * sdx + dy * sdy + dz * sdz;
-    const double tr = S0[c] + S3[c] + S5[c];
-    const double c1 = q2 * 0.5 * (tr * g.g2 + g.g3 * dsd), c2 = q2 * g.g2;
+    const T r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    // Initialised from one expression: a struct declared first and assigned in the branches
+    // kept GCC 12 from vectorising the float instance (scalar code, 1.7x the double's time).
+    const detail::RadialT<T> g = [&] {
+      if constexpr (SR) {
+        double E, e;
+        detail::truncation_lookup(Et, et, idx, r * inv_rs, E, e);
+        return detail::truncated_from(r, rs, E, e);
+      } else {
+        return detail::newtonian(r);
+      }
+    }();
+    const T M = NM[c];
+    const T sdx = S0[c] * dx + S1[c] * dy + S2[c] * dz;
+    const T sdy = S1[c] * dx + S3[c] * dy + S4[c] * dz;
+    const T sdz = S2[c] * dx + S4[c] * dy + S5[c] * dz;
+    const T dsd = dx * sdx + dy * sdy + dz * sdz;
+    const T tr = S0[c] + S3[c] + S5[c];
+    const T c1 = q2 * half * (tr * g.g2 + g.g3 * dsd), c2 = q2 * g.g2;
     ax += M * g.g1 * dx + c1 * dx + c2 * sdx;
     ay += M * g.g1 * dy + c1 * dy + c2 * sdy;
     az += M * g.g1 * dz + c1 * dz + c2 * sdz;
-    ph -= M * g.g + q2 * 0.5 * (tr * g.g1 + dsd * g.g2);
+    ph -= M * g.g + q2 * half * (tr * g.g1 + dsd * g.g2);
   }
-  double bx = 0, by = 0, bz = 0, bp = 0;
+  T bx = 0, by = 0, bz = 0, bp = 0;
 #pragma omp simd reduction(+ : bx, by, bz, bp)
   for (std::size_t c = 0; c < np; ++c) {
-    double dx = PX[c] - xi, dy = PY[c] - yi, dz = PZ[c] - zi;
-    dx = Wrap::min_image(dx, hx, wx);
-    dy = Wrap::min_image(dy, hy, wy);
-    dz = Wrap::min_image(dz, hz, wz);
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    const double r = std::sqrt(r2);
-    const SplineFactors sf = spline_softened(r, kSplineSupport * std::max(eps_i, PE[c]));
-    double ff = 1, fp = 1;
+    T dx = PX[c] - xi, dy = PY[c] - yi, dz = PZ[c] - zi;
+    if constexpr (wrap) {
+      dx = Wrap::min_image(dx, hx, wx);
+      dy = Wrap::min_image(dy, hy, wy);
+      dz = Wrap::min_image(dz, hz, wz);
+    }
+    const T r2 = dx * dx + dy * dy + dz * dz;
+    const T r = std::sqrt(r2);
+    const SplineFactorsT<T> sf = spline_softened(r, support * std::max(eps_i, PE[c]));
+    T ff = 1, fp = 1;
     if constexpr (SR) {
       double E, e;
       detail::truncation_lookup(Et, et, idx, r * inv_rs, E, e);
       fp = E;
       ff = E + r * inv_rs * (1.0 / std::sqrt(std::numbers::pi)) * e;
     }
-    const double mm = (PID[c] != self && r2 <= rcut2) ? PM[c] : 0.0;
-    const double sc = mm * sf.f * ff;
+    const T mm = (PID[c] != self && r2 <= rcut2) ? PM[c] : T(0);
+    const T sc = mm * sf.f * ff;
     bx += sc * dx;
     by += sc * dy;
     bz += sc * dz;
     bp += mm * sf.phi * fp;
   }
-  acc = {ax + bx, ay + by, az + bz};
-  pot = ph + bp;
+  acc = {double(ax) + double(bx), double(ay) + double(by), double(az) + double(bz)};
+  pot = double(ph) + double(bp);
 }
 
 }  // namespace
@@ -339,9 +354,12 @@ uint64_t TreeGravity::evaluate(std::span<const uint32_t> targets, const double* 
   }
   const int64_t ngroups = static_cast<int64_t>(groups.size());
   uint64_t interactions = 0;
+  // Single precision: open boxes without TreePM (TreeParams::single_precision).
+  const bool single = par.single_precision && !short_range && !box.any_periodic();
 #pragma omp parallel reduction(+ : interactions)
   {
-    Lists L;
+    Lists<double> L;
+    Lists<float> LF;
     std::vector<int32_t> stack;
     stack.reserve(512);
 #pragma omp for schedule(dynamic, 4)
@@ -412,16 +430,36 @@ uint64_t TreeGravity::evaluate(std::span<const uint32_t> targets, const double* 
         }
         L.open_leaves.push_back(n);
       }
-      L.pack(mom_, nodes, X, Y, Z, slot_mass_.data(), slot_eps_.data());
+      if (single) {
+        const Vec3 ref = 0.5 * (glo + ghi);
+        LF.acc_nodes.swap(L.acc_nodes);
+        LF.open_leaves.swap(L.open_leaves);
+        LF.pack(mom_, nodes, X, Y, Z, slot_mass_.data(), slot_eps_.data(), ref);
+        for (uint32_t q = grp.begin; q < grp.end; ++q) {
+          const uint32_t k = order[q];
+          const uint32_t i = targets[k];
+          Vec3 a;
+          double ph;
+          eval_target<float, false>(LF, w, tab, rs, rcut2, quad, float(px[i] - ref.x), float(py[i] - ref.y),
+                                    float(pz[i] - ref.z), float(eps_[i]), tslot[k], a, ph);
+          acc[k] = G * a;
+          pot[k] = G * ph;
+          interactions += LF.nm.size() + LF.pm.size();
+        }
+        LF.acc_nodes.swap(L.acc_nodes);
+        LF.open_leaves.swap(L.open_leaves);
+        continue;
+      }
+      L.pack(mom_, nodes, X, Y, Z, slot_mass_.data(), slot_eps_.data(), Vec3{0, 0, 0});
       for (uint32_t q = grp.begin; q < grp.end; ++q) {
         const uint32_t k = order[q];
         const uint32_t i = targets[k];
         Vec3 a;
         double ph;
         if (short_range)
-          eval_target<true>(L, w, tab, rs, rcut2, quad, px[i], py[i], pz[i], eps_[i], tslot[k], a, ph);
+          eval_target<double, true>(L, w, tab, rs, rcut2, quad, px[i], py[i], pz[i], eps_[i], tslot[k], a, ph);
         else
-          eval_target<false>(L, w, tab, rs, rcut2, quad, px[i], py[i], pz[i], eps_[i], tslot[k], a, ph);
+          eval_target<double, false>(L, w, tab, rs, rcut2, quad, px[i], py[i], pz[i], eps_[i], tslot[k], a, ph);
         acc[k] = G * a;
         pot[k] = G * ph;
         interactions += L.nm.size() + L.pm.size();

@@ -50,6 +50,11 @@ struct TreeParams {
   double theta = 0.7;      // geometric opening angle
   double theta_accept = 0; // relative: also accept nodes with l < theta_accept r (0: off)
   bool quadrupole = true;  // include the second-order terms of accepted nodes
+  // The interaction lists of a target group evaluated in single precision (8 lanes of AVX2, not
+  // 4), with coordinates relative to the group's centre, as SWIFT evaluates gravity: float
+  // rounding adds ~1e-6 relative to each acceleration, far below the opening criterion's 1e-3
+  // to 1e-2. Open boxes without TreePM only (elsewhere the double path is taken).
+  bool single_precision = true;
   double G = 1;
   // TreePM short range: r_s > 0 enables the erfc truncation and the cutoff r_cut.
   double r_split = 0;
