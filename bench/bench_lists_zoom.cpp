@@ -52,38 +52,38 @@ int main(int argc, char** argv) {
   std::vector<double> radii;
   tree::NeighbourList cand, fin;
   for (int order = 0; order < 2; ++order) {
-  if (order == 1) {  // what Simulation::reorder does at a synchronisation point
-    const auto perm = tree::morton_order(P.x.data(), P.y.data(), P.z.data(), ng, P.box);
-    P.permute(0, perm);
-  }
-  tree::Octree t;
-  t.build(P.x.data(), P.y.data(), P.z.data(), ng, P.box);  // as Simulation::update_gas_tree
-  std::printf("\n## particles in %s (tree order %s the index order)\n",
-              order == 0 ? "the snapshot's order" : "Morton order", t.identity_order() ? "is" : "is not");
-  std::printf("%-22s %-10s %-14s %-12s %-14s %-12s\n", "targets", "n", "cand us/tgt", "cand/tgt", "final us/tgt",
-              "final/tgt");
-  for (int k : {1, 3, 99}) {
-    std::vector<uint32_t> targets;
-    for (std::size_t i = 0; i < ng; ++i)
-      if (k == 99 || P.time_bin[i] >= bmax - k) targets.push_back(static_cast<uint32_t>(i));
-    const std::size_t nt = targets.size();
-    if (nt == 0) continue;
-    double best_c = 1e300, best_f = 1e300;
-    for (int rep = 0; rep < 5; ++rep) {
-      const double c0 = cpu_now();
-      hydro::candidate_lists(t, P, targets, hp, radii, cand);
-      const double c1 = cpu_now();
-      hydro::symmetric_lists_from_candidates(t, P, targets, hp, radii, cand, true, fin);
-      const double c2 = cpu_now();
-      best_c = std::min(best_c, c1 - c0);
-      best_f = std::min(best_f, c2 - c1);
+    if (order == 1) {  // what Simulation::reorder does at a synchronisation point
+      const auto perm = tree::morton_order(P.x.data(), P.y.data(), P.z.data(), ng, P.box);
+      P.permute(0, perm);
     }
-    char name[64];
-    if (k == 99) std::snprintf(name, sizeof name, "every gas particle");
-    else std::snprintf(name, sizeof name, "TimeBin >= %d", bmax - k);
-    std::printf("%-22s %-10zu %-14.3f %-12.1f %-14.3f %-12.1f\n", name, nt, 1e6 * best_c / nt,
-                double(cand.index.size()) / nt, 1e6 * best_f / nt, double(fin.index.size()) / nt);
-  }
+    tree::Octree t;
+    t.build(P.x.data(), P.y.data(), P.z.data(), ng, P.box);  // as Simulation::update_gas_tree
+    std::printf("\n## particles in %s (tree order %s the index order)\n",
+                order == 0 ? "the snapshot's order" : "Morton order", t.identity_order() ? "is" : "is not");
+    std::printf("%-22s %-10s %-14s %-12s %-14s %-12s\n", "targets", "n", "cand us/tgt", "cand/tgt", "final us/tgt",
+                "final/tgt");
+    for (int k : {1, 3, 99}) {
+      std::vector<uint32_t> targets;
+      for (std::size_t i = 0; i < ng; ++i)
+        if (k == 99 || P.time_bin[i] >= bmax - k) targets.push_back(static_cast<uint32_t>(i));
+      const std::size_t nt = targets.size();
+      if (nt == 0) continue;
+      double best_c = 1e300, best_f = 1e300;
+      for (int rep = 0; rep < 5; ++rep) {
+        const double c0 = cpu_now();
+        hydro::candidate_lists(t, P, targets, hp, radii, cand);
+        const double c1 = cpu_now();
+        hydro::symmetric_lists_from_candidates(t, P, targets, hp, radii, cand, true, fin);
+        const double c2 = cpu_now();
+        best_c = std::min(best_c, c1 - c0);
+        best_f = std::min(best_f, c2 - c1);
+      }
+      char name[64];
+      if (k == 99) std::snprintf(name, sizeof name, "every gas particle");
+      else std::snprintf(name, sizeof name, "TimeBin >= %d", bmax - k);
+      std::printf("%-22s %-10zu %-14.3f %-12.1f %-14.3f %-12.1f\n", name, nt, 1e6 * best_c / nt,
+                  double(cand.index.size()) / nt, 1e6 * best_f / nt, double(fin.index.size()) / nt);
+    }
   }
   return 0;
 }

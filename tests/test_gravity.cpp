@@ -218,6 +218,27 @@ TEST(TreeGravity, RelativeWithGeometricAcceptanceCostsNoMoreThanEither) {
   }
 }
 
+// Geometric-opening accelerations and potentials at the targets with the terms in single and in
+// double precision (the same tree, the same walk: the interaction counts must agree).
+struct BothPrecisions {
+  std::vector<Vec3> a_s, a_d;
+  std::vector<double> p_s, p_d;
+};
+BothPrecisions both_precisions(const Set& s, const std::vector<uint32_t>& targets) {
+  tree::Octree t;
+  t.build(s.x.data(), s.y.data(), s.z.data(), s.size(), s.box, 8);
+  TreeGravity tg;
+  tg.set_sources(t, s.m.data(), s.eps.data());
+  TreeParams sp, dp;
+  sp.opening = dp.opening = Opening::Geometric;
+  dp.single_precision = false;
+  BothPrecisions r{std::vector<Vec3>(targets.size()), std::vector<Vec3>(targets.size()),
+                   std::vector<double>(targets.size()), std::vector<double>(targets.size())};
+  EXPECT_EQ(tg.evaluate(targets, nullptr, sp, r.a_s.data(), r.p_s.data()),
+            tg.evaluate(targets, nullptr, dp, r.a_d.data(), r.p_d.data()));
+  return r;
+}
+
 // TreeParams::single_precision (the default): the float terms, taken relative to each target
 // group's centre, add only float rounding (~1e-6 of each acceleration) to the tree's error, also
 // where the coordinates are large against the system (a zoom's cluster sits ~1e5 kpc/h from the
@@ -231,25 +252,19 @@ TEST(TreeGravity, SinglePrecisionAddsOnlyRounding) {
       s.z[i] += 0.25 * offset;
     }
     const auto targets = every(s.size(), 7);
-    tree::Octree t;
-    t.build(s.x.data(), s.y.data(), s.z.data(), s.size(), s.box, 8);
-    TreeGravity tg;
-    tg.set_sources(t, s.m.data(), s.eps.data());
-    TreeParams sp, dp;
-    sp.opening = dp.opening = Opening::Geometric;
+    const BothPrecisions r = both_precisions(s, targets);
+    TreeParams dp;
     dp.single_precision = false;
-    std::vector<Vec3> a_s(targets.size()), a_d(targets.size()), ref(targets.size());
-    std::vector<double> p_s(targets.size()), p_d(targets.size()), pref(targets.size());
-    EXPECT_EQ(tg.evaluate(targets, nullptr, sp, a_s.data(), p_s.data()),
-              tg.evaluate(targets, nullptr, dp, a_d.data(), p_d.data()));  // the same walk
+    std::vector<Vec3> ref(targets.size());
+    std::vector<double> pref(targets.size());
     direct_summation(s.x.data(), s.y.data(), s.z.data(), s.m.data(), s.eps.data(), s.size(), s.box, targets, dp,
                      ref.data(), pref.data());
     std::vector<double> dev, dpot;
     for (std::size_t k = 0; k < targets.size(); ++k) {
-      dev.push_back(norm(a_s[k] - a_d[k]) / norm(a_d[k]));
-      dpot.push_back(std::abs(p_s[k] - p_d[k]) / std::abs(p_d[k]));
+      dev.push_back(norm(r.a_s[k] - r.a_d[k]) / norm(r.a_d[k]));
+      dpot.push_back(std::abs(r.p_s[k] - r.p_d[k]) / std::abs(r.p_d[k]));
     }
-    const Errors es = compare(a_s, p_s, ref, pref), ed = compare(a_d, p_d, ref, pref);
+    const Errors es = compare(r.a_s, r.p_s, ref, pref), ed = compare(r.a_d, r.p_d, ref, pref);
     std::printf("offset %g: single - double: force p99 %.2e max %.2e, potential max %.2e; tree error p99 %.3e "
                 "(single) %.3e (double)\n", offset, quantile(dev, 0.99), quantile(dev, 1.0), quantile(dpot, 1.0),
                 es.p99, ed.p99);
@@ -261,21 +276,10 @@ TEST(TreeGravity, SinglePrecisionAddsOnlyRounding) {
   }
   // Periodic: the double path whatever the flag (bit for bit).
   const Set u = uniform_set(4000, 1.0, true, 0.002);
-  const auto targets = every(u.size(), 5);
-  tree::Octree t;
-  t.build(u.x.data(), u.y.data(), u.z.data(), u.size(), u.box, 8);
-  TreeGravity tg;
-  tg.set_sources(t, u.m.data(), u.eps.data());
-  TreeParams sp, dp;
-  sp.opening = dp.opening = Opening::Geometric;
-  dp.single_precision = false;
-  std::vector<Vec3> a_s(targets.size()), a_d(targets.size());
-  std::vector<double> p_s(targets.size()), p_d(targets.size());
-  tg.evaluate(targets, nullptr, sp, a_s.data(), p_s.data());
-  tg.evaluate(targets, nullptr, dp, a_d.data(), p_d.data());
-  for (std::size_t k = 0; k < targets.size(); ++k) {
-    ASSERT_EQ(a_s[k].x, a_d[k].x);
-    ASSERT_EQ(p_s[k], p_d[k]);
+  const BothPrecisions r = both_precisions(u, every(u.size(), 5));
+  for (std::size_t k = 0; k < r.a_s.size(); ++k) {
+    ASSERT_EQ(r.a_s[k].x, r.a_d[k].x);
+    ASSERT_EQ(r.p_s[k], r.p_d[k]);
   }
 }
 

@@ -160,6 +160,11 @@ struct Group {
   uint32_t begin, end;  // range in the slot-sorted target order
 };
 
+// The walk's result for one group: the accepted nodes and the opened leaves.
+struct Walk {
+  std::vector<int32_t> acc_nodes, open_leaves;
+};
+
 // The per-thread interaction lists of one group: accepted nodes (monopole + second moments)
 // and the points of opened leaves. T = double: absolute coordinates (periodic boxes take the
 // minimum image per term); T = float (TreeParams::single_precision, open boxes): coordinates
@@ -167,17 +172,17 @@ struct Group {
 // differences keep ~1e-7 of each separation.
 template <class T>
 struct Lists {
-  std::vector<int32_t> acc_nodes, open_leaves;  // the walk's result
   std::vector<T> nx, ny, nz, nm, s0, s1, s2, s3, s4, s5;
   std::vector<T> px, py, pz, pm, pe;
   std::vector<uint32_t> pid;
   // Copies the accepted nodes' moments and the opened leaves' points into the SoA lists.
-  void pack(const std::vector<NodeMoments>& mom, const std::vector<tree::Node>& nodes, const double* X,
-            const double* Y, const double* Z, const double* mass, const double* eps, const Vec3& ref) {
-    const std::size_t nn = acc_nodes.size();
+  void pack(const Walk& wk, const std::vector<NodeMoments>& mom, const std::vector<tree::Node>& nodes,
+            const double* X, const double* Y, const double* Z, const double* mass, const double* eps,
+            const Vec3& ref) {
+    const std::size_t nn = wk.acc_nodes.size();
     for (auto* v : {&nx, &ny, &nz, &nm, &s0, &s1, &s2, &s3, &s4, &s5}) v->resize(nn);
     for (std::size_t c = 0; c < nn; ++c) {
-      const NodeMoments& m = mom[static_cast<std::size_t>(acc_nodes[c])];
+      const NodeMoments& m = mom[static_cast<std::size_t>(wk.acc_nodes[c])];
       nx[c] = T(m.com.x - ref.x);
       ny[c] = T(m.com.y - ref.y);
       nz[c] = T(m.com.z - ref.z);
@@ -190,11 +195,11 @@ struct Lists {
       s5[c] = T(m.s[5]);
     }
     std::size_t np = 0;
-    for (const int32_t l : open_leaves) np += nodes[static_cast<std::size_t>(l)].count;
+    for (const int32_t l : wk.open_leaves) np += nodes[static_cast<std::size_t>(l)].count;
     for (auto* v : {&px, &py, &pz, &pm, &pe}) v->resize(np);
     pid.resize(np);
     std::size_t q = 0;
-    for (const int32_t l : open_leaves) {
+    for (const int32_t l : wk.open_leaves) {
       const tree::Node& nd = nodes[static_cast<std::size_t>(l)];
       for (uint32_t s = nd.first; s < nd.first + nd.count; ++s, ++q) {
         px[q] = T(X[s] - ref.x);
@@ -358,6 +363,7 @@ uint64_t TreeGravity::evaluate(std::span<const uint32_t> targets, const double* 
   const bool single = par.single_precision && !short_range && !box.any_periodic();
 #pragma omp parallel reduction(+ : interactions)
   {
+    Walk wk;
     Lists<double> L;
     Lists<float> LF;
     std::vector<int32_t> stack;
@@ -387,8 +393,8 @@ uint64_t TreeGravity::evaluate(std::span<const uint32_t> targets, const double* 
       }
       const bool any_rel = amin < std::numeric_limits<double>::infinity();
       const double rel = any_rel ? par.alpha * amin / G : 0.0;  // accept if M l^2 <= rel r^4
-      L.acc_nodes.clear();
-      L.open_leaves.clear();
+      wk.acc_nodes.clear();
+      wk.open_leaves.clear();
       stack.clear();
       stack.push_back(0);
       while (!stack.empty()) {
@@ -421,49 +427,42 @@ uint64_t TreeGravity::evaluate(std::span<const uint32_t> targets, const double* 
           open = inside;
         }
         if (!open) {
-          L.acc_nodes.push_back(n);
+          wk.acc_nodes.push_back(n);
           continue;
         }
         if (nd.child >= 0) {
           for (int32_t c = nd.n_children - 1; c >= 0; --c) stack.push_back(nd.child + c);
           continue;
         }
-        L.open_leaves.push_back(n);
+        wk.open_leaves.push_back(n);
       }
-      if (single) {
-        const Vec3 ref = 0.5 * (glo + ghi);
-        LF.acc_nodes.swap(L.acc_nodes);
-        LF.open_leaves.swap(L.open_leaves);
-        LF.pack(mom_, nodes, X, Y, Z, slot_mass_.data(), slot_eps_.data(), ref);
+      // The lists in the group's precision (single: relative to its centre), then each target.
+      auto eval_group = [&](auto& LL, const Vec3& ref) {
+        using T = std::remove_reference_t<decltype(LL.nm[0])>;
+        LL.pack(wk, mom_, nodes, X, Y, Z, slot_mass_.data(), slot_eps_.data(), ref);
         for (uint32_t q = grp.begin; q < grp.end; ++q) {
           const uint32_t k = order[q];
           const uint32_t i = targets[k];
+          const T xi = T(px[i] - ref.x), yi = T(py[i] - ref.y), zi = T(pz[i] - ref.z), ei = T(eps_[i]);
           Vec3 a;
           double ph;
-          eval_target<float, false>(LF, w, tab, rs, rcut2, quad, float(px[i] - ref.x), float(py[i] - ref.y),
-                                    float(pz[i] - ref.z), float(eps_[i]), tslot[k], a, ph);
+          if constexpr (std::is_same_v<T, double>) {
+            if (short_range)
+              eval_target<double, true>(LL, w, tab, rs, rcut2, quad, xi, yi, zi, ei, tslot[k], a, ph);
+            else
+              eval_target<double, false>(LL, w, tab, rs, rcut2, quad, xi, yi, zi, ei, tslot[k], a, ph);
+          } else {
+            eval_target<T, false>(LL, w, tab, rs, rcut2, quad, xi, yi, zi, ei, tslot[k], a, ph);
+          }
           acc[k] = G * a;
           pot[k] = G * ph;
-          interactions += LF.nm.size() + LF.pm.size();
+          interactions += LL.nm.size() + LL.pm.size();
         }
-        LF.acc_nodes.swap(L.acc_nodes);
-        LF.open_leaves.swap(L.open_leaves);
-        continue;
-      }
-      L.pack(mom_, nodes, X, Y, Z, slot_mass_.data(), slot_eps_.data(), Vec3{0, 0, 0});
-      for (uint32_t q = grp.begin; q < grp.end; ++q) {
-        const uint32_t k = order[q];
-        const uint32_t i = targets[k];
-        Vec3 a;
-        double ph;
-        if (short_range)
-          eval_target<double, true>(L, w, tab, rs, rcut2, quad, px[i], py[i], pz[i], eps_[i], tslot[k], a, ph);
-        else
-          eval_target<double, false>(L, w, tab, rs, rcut2, quad, px[i], py[i], pz[i], eps_[i], tslot[k], a, ph);
-        acc[k] = G * a;
-        pot[k] = G * ph;
-        interactions += L.nm.size() + L.pm.size();
-      }
+      };
+      if (single)
+        eval_group(LF, 0.5 * (glo + ghi));
+      else
+        eval_group(L, Vec3{0, 0, 0});  // absolute coordinates: x - 0 is x exactly
     }
   }
   return interactions;

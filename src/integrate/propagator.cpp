@@ -99,8 +99,8 @@ void Simulation::maybe_reorder() {
   // session 18 it had to fall on a step that is a multiple of 64, which with individual time
   // steps (a synchronisation point every ~10^2 steps) almost never happened: the particles of the
   // 74^3 zoom drifted out of Morton order for thousands of steps, the neighbour searches' groups of
-  // consecutive targets lost their coherence and every list needed a full sort (2x the search
-  // cost; docs/BENCHMARKS.md, session 18). last_reorder_step_ goes into snapshots for restarts.
+  // consecutive targets lost their coherence and every list needed a full sort (1.8x the list
+  // time of a run in Morton order, 2.3-2.8x per search; docs/BENCHMARKS.md, session 18). last_reorder_step_ goes into snapshots for restarts.
   if (step_ - last_reorder_step_ < 64 || ti_current_ >= timeline_.ti_end) return;
   for (std::size_t i = 0; i < p_.size(); ++i)
     if (p_.ti_begin[i] != ti_current_) return;

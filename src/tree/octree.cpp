@@ -328,11 +328,34 @@ namespace {
 }
 }  // namespace
 
+namespace {
+// Sorts a list found in tree order into index order. The simulation restores the Morton order
+// of the particles at synchronisation points (integrate/propagator.cpp), so the tree order stays
+// close to the index order and an insertion sort is nearly linear (with std::sort the list
+// building cost 1.08-1.14x as much on a zoom's gas in the order of a stale snapshot, measured
+// with timers in the builder; docs/BENCHMARKS.md, session 18). Points far from that
+// order (a foreign snapshot's) exhaust the insertion sort's budget of moves and go to std::sort.
+void sort_near_sorted(uint32_t* o, std::size_t c) {
+  std::size_t budget = 4 * c + 64;
+  for (std::size_t a = 1; a < c; ++a) {
+    const uint32_t v = o[a];
+    std::size_t b = a;
+    for (; b > 0 && o[b - 1] > v; --b) o[b] = o[b - 1];
+    o[b] = v;
+    if (a - b > budget) {
+      std::sort(o, o + c);
+      return;
+    }
+    budget -= a - b;
+  }
+}
+}  // namespace
+
 void Octree::query_radius(const Vec3& p, double radius, std::vector<uint32_t>& out) const {
   if (!(radius <= max_radius_)) radius_error("Octree::query_radius", radius, max_radius_);
   const std::size_t s = out.size();
   for_each_in_radius(p, radius, [&](uint32_t j, const Vec3&, double) { out.push_back(j); });
-  if (!identity_) std::sort(out.begin() + std::ptrdiff_t(s), out.end());
+  if (!identity_) sort_near_sorted(out.data() + s, out.size() - s);
 }
 
 void Octree::query_symmetric(const Vec3& p, double radius, std::vector<uint32_t>& out) const {
@@ -342,7 +365,7 @@ void Octree::query_symmetric(const Vec3& p, double radius, std::vector<uint32_t>
   if (!(rr <= max_radius_)) radius_error("Octree::query_symmetric", rr, max_radius_);
   const std::size_t s = out.size();
   for_each_symmetric(p, radius, [&](uint32_t j, const Vec3&, double) { out.push_back(j); });
-  if (!identity_) std::sort(out.begin() + std::ptrdiff_t(s), out.end());
+  if (!identity_) sort_near_sorted(out.data() + s, out.size() - s);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -405,26 +428,6 @@ struct Range {
     }
   }
 };
-
-// Sorts a list found in tree order into index order. The simulation restores the Morton order
-// of the particles at every synchronisation point (integrate/propagator.cpp), so the tree order
-// stays close to the index order and an insertion sort is nearly linear; std::sort took a third
-// of the list building on a zoom's gas (docs/BENCHMARKS.md, session 18). Points far from that
-// order (a foreign snapshot's) exhaust the insertion sort's budget of moves and go to std::sort.
-void sort_near_sorted(uint32_t* o, std::size_t c) {
-  std::size_t budget = 4 * c + 64;
-  for (std::size_t a = 1; a < c; ++a) {
-    const uint32_t v = o[a];
-    std::size_t b = a;
-    for (; b > 0 && o[b - 1] > v; --b) o[b] = o[b - 1];
-    o[b] = v;
-    if (a - b > budget) {
-      std::sort(o, o + c);
-      return;
-    }
-    budget -= a - b;
-  }
-}
 
 // For each 4-bit mask, the byte shuffle that packs the selected 32-bit lanes to the front.
 struct CompactLut {
