@@ -13,7 +13,8 @@
 //        ratio to the full-step CPU time per particle, the full steps taken both at the start (the
 //        glass) and on the developed blast the individual steps end in (its final snapshot as ICs:
 //        the same flow, so the ratio measures the per-step O(N) work and not the flow's structure);
-//        the optional last argument is one more [hydro] line, e.g. isph_inactive_matrices="current".
+//        the optional last argument is one more [hydro] line, e.g. isph_inactive_matrices="current",
+//        or an [integrator] one, e.g. integrator.drift_on_demand=false.
 #include <omp.h>
 
 #include <chrono>
@@ -42,6 +43,8 @@ std::pair<double, double> sedov_run(int res, int threads, bool global, const std
                                     int max_steps, std::size_t& n_gas, int64_t& steps,
                                     const std::string& ics_file = "", const std::string& out_dir = "out/bench_sedov",
                                     const std::string& hydro_extra = "") {
+  // An extra line "integrator.key = value" goes into [integrator], any other into [hydro].
+  const bool integrator_line = hydro_extra.rfind("integrator.", 0) == 0;
   const std::string ics = ics_file.empty()
                               ? "problem = \"sedov\"\nresolution = " + std::to_string(res) +
                                     "\ngamma = 1.6666666666666667\nsedov.p0 = 1e-6\n"
@@ -50,8 +53,10 @@ std::pair<double, double> sedov_run(int res, int threads, bool global, const std
       "[run]\nt_end = " + t_end + "\nmax_steps = " + std::to_string(max_steps) +
       "\nthreads = " + std::to_string(threads) + "\n[ics]\n" + ics +
       "[output]\ndir = \"" + out_dir + "\"\nsnapshot_interval = 0\nenergy_interval = 0.0005\n"
-      "[hydro]\ngamma = 1.6666666666666667\nneighbours = 32\nviscosity = \"cd10\"\nconduction = true\n" + hydro_extra + "\n"
-      "[integrator]\ndt_max = 0.01\nlimiter = true\nglobal_steps = " + std::string(global ? "true" : "false") + "\n";
+      "[hydro]\ngamma = 1.6666666666666667\nneighbours = 32\nviscosity = \"cd10\"\nconduction = true\n" +
+      (integrator_line ? std::string() : hydro_extra) + "\n"
+      "[integrator]\ndt_max = 0.01\nlimiter = true\nglobal_steps = " + std::string(global ? "true" : "false") + "\n" +
+      (integrator_line ? hydro_extra.substr(11) + "\n" : std::string());
   // run.threads is the command line's to apply (the library sets no process state): here.
   omp_set_num_threads(threads);
   auto cfg = Config::load_string(toml, "bench_sedov_indiv.toml", run_schema());

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <numbers>
 #include <utility>
 
@@ -394,6 +395,62 @@ dt_max = 0.05
   b.run();
   EXPECT_EQ(sim.steps(), b.steps());
   ASSERT_EQ(testsupport::first_difference(sim.particles(), b.particles()), "");
+}
+
+// Drift on demand (integrator.drift_on_demand, the default in gas-only runs without
+// self-gravity): a particle is drifted when it is active or a neighbour search reaches its leaf
+// of the gas tree, over its whole interval since its last drift. Against the drift of every
+// particle at every step (the same physics, the same steps): the same run to rounding, on a
+// Sedov blast with individual steps (a shock, the limiter's wake-ups, gas at rest ahead). A
+// particle a search misses while in range, or a stale h in a symmetric list, changes the run at
+// the 1e-3 level. Restarts with it: EngineRestart, EngineReorder.
+TEST(EngineDriftOnDemand, MatchesTheDriftOfEveryParticleToRounding) {
+  const std::string base = R"(
+[run]
+t_end = 0.03
+[ics]
+problem = "sedov"
+resolution = 16
+[output]
+dir = "x"
+[integrator]
+dt_max = 0.01
+)";
+  auto run = [&](bool on) {
+    auto cfg = testsupport::run_config(base + "drift_on_demand = " + (on ? "true" : "false") + "\n",
+                                       on ? "drift_on_demand_on" : "drift_on_demand_off");
+    auto sim = std::make_unique<integrate::Simulation>(std::move(cfg), quiet());
+    sim->run();
+    return sim;
+  };
+  const auto a = run(true), b = run(false);
+  EXPECT_EQ(a->steps(), b->steps());
+  EXPECT_EQ(a->woken_steps(), b->woken_steps());
+  EXPECT_GT(a->woken_steps(), 0u);
+  const Particles &p = a->particles(), &q = b->particles();
+  ASSERT_EQ(p.size(), q.size());
+  // The particles may be in another order (the Morton reorder breaks ties of equal keys
+  // differently once the positions differ in rounding): matched by id.
+  std::vector<std::size_t> ia(p.size()), ib(q.size());
+  for (std::size_t i = 0; i < p.size(); ++i) ia[i] = ib[i] = i;
+  std::sort(ia.begin(), ia.end(), [&](std::size_t x, std::size_t y) { return p.id[x] < p.id[y]; });
+  std::sort(ib.begin(), ib.end(), [&](std::size_t x, std::size_t y) { return q.id[x] < q.id[y]; });
+  double dx = 0, dv = 0, vmax = 0, dA = 0, dh = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const std::size_t i = ia[k], j = ib[k];
+    ASSERT_EQ(p.id[i], q.id[j]);
+    dx = std::max(dx, norm(p.box.separation(p.pos(i), q.pos(j))));
+    dv = std::max(dv, norm(p.vel(i) - q.vel(j)));
+    vmax = std::max(vmax, norm(q.vel(j)));
+    dA = std::max(dA, std::abs(p.gas.entropy[i] / q.gas.entropy[j] - 1));
+    dh = std::max(dh, std::abs(p.gas.h[i] / q.gas.h[j] - 1));
+  }
+  std::printf("drift on demand against every particle drifted: max |dx| %.2e, |dv| %.2e of v_max %.3g, "
+              "A %.2e, h %.2e (relative)\n", dx, dv, vmax, dA, dh);
+  EXPECT_LT(dx, 1e-10);
+  EXPECT_LT(dv, 1e-8 * vmax);
+  EXPECT_LT(dA, 1e-9);
+  EXPECT_LT(dh, 1e-10);
 }
 
 class EngineRestart : public ::testing::TestWithParam<const char*> {};

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <numeric>
 #include <random>
+#include <span>
 #include <vector>
 
 #include "core/box.hpp"
@@ -432,6 +433,132 @@ TEST(Octree, RefitAfterDrift) {
         ASSERT_EQ(std::vector<uint32_t>(c.begin(), c.end()),
                   brute_sym(q, b, q.at(i), r[i], r));
       }
+    }
+  }
+}
+
+// Drift on demand (Octree::enable_lazy): points move with their own velocities and radii grow
+// or shrink at their own rates; at each tick only the leaves a search reaches are drifted, a few
+// "active" points get new velocities and radii (kicks, new h) and are drifted by the caller.
+// Every list must equal the direct search over the positions every point has at that tick (the
+// undrifted ones computed aside with the same formula), in open and periodic boxes, in Morton
+// and scrambled order, and most points must stay undrifted (the point of it).
+TEST(Octree, LazyDriftFindsTheSetsOfTheDriftedPositions) {
+  for (bool periodic : {true, false}) {
+    for (bool sorted : {true, false}) {
+      const Box b = make_box({1, 1.25, 1}, periodic, periodic, periodic);
+      Points q = uniform(6000, b, 31);
+      q.permute(morton_order(q.x.data(), q.y.data(), q.z.data(), q.size(), b));
+      if (!sorted) std::reverse(q.x.begin(), q.x.end());
+      const std::size_t n = q.size();
+      const double r0 = radius_for(40, n, 1.25);
+      std::vector<double> r = radii(n, r0, 0.3, 32);
+      std::mt19937_64 g(33);
+      std::uniform_real_distribution<double> u(-1, 1);
+      std::vector<double> vx(n), vy(n), vz(n), grow(n), clock_of(n, 0.0);
+      for (std::size_t i = 0; i < n; ++i) {
+        const bool moving = i % 3 != 0;  // a third at rest (the ambient gas of a blast)
+        vx[i] = moving ? u(g) : 0;
+        vy[i] = moving ? u(g) : 0;
+        vz[i] = moving ? u(g) : 0;
+        grow[i] = 3 * u(g);
+      }
+      double now = 0;
+      const auto position = [&](std::size_t j, int k) {  // where j is at `now` (drifted or not)
+        const double* c = k == 0 ? q.x.data() : (k == 1 ? q.y.data() : q.z.data());
+        const double* v = k == 0 ? vx.data() : (k == 1 ? vy.data() : vz.data());
+        return b.wrap(c[j] + v[j] * (now - clock_of[j]), k);
+      };
+      std::size_t drifted = 0;
+      const auto drift_one = [&](uint32_t j) {
+        if (clock_of[j] == now) return;
+        const double nx = position(j, 0), ny = position(j, 1), nz = position(j, 2);
+        r[j] *= std::exp(grow[j] * (now - clock_of[j]));
+        q.x[j] = nx, q.y[j] = ny, q.z[j] = nz;
+        clock_of[j] = now;
+      };
+      Octree::LazyDrift fns;
+      fns.drift = [&](std::span<const uint32_t> pts) {
+        for (uint32_t j : pts) {
+          if (clock_of[j] != now) {
+#pragma omp atomic
+            ++drifted;
+          }
+          drift_one(j);
+        }
+      };
+      fns.motion = [&](std::span<const uint32_t> pts) {
+        Octree::LeafMotion m;
+        for (uint32_t j : pts) {
+          m.speed = {std::max(m.speed.x, std::abs(vx[j])), std::max(m.speed.y, std::abs(vy[j])),
+                     std::max(m.speed.z, std::abs(vz[j]))};
+          m.growth = std::max(m.growth, grow[j]);
+        }
+        return m;
+      };
+      Octree t;
+      int64_t tick = 0;
+      const auto rebuild = [&]() {
+        for (std::size_t j = 0; j < n; ++j) drift_one(uint32_t(j));
+        t.build(q.x.data(), q.y.data(), q.z.data(), n, b);
+        t.set_radii(r.data());
+        t.enable_lazy(fns, tick, now);
+      };
+      rebuild();
+      int rebuilds = 0;
+      std::size_t active_updates = 0;
+      for (int step = 0; step < 25; ++step) {
+        ++tick;
+        now += 0.002 * (1 + step % 3);
+        t.begin_tick(tick, now);
+        if (t.leaf_growth() > 1.15) {
+          rebuild();
+          ++rebuilds;
+        }
+        // The active points of this tick: a clump (where a blast is) plus a scatter.
+        std::vector<uint32_t> act;
+        for (uint32_t i = 0; i < n; ++i)
+          if (i % 997 == uint32_t(step % 997) || (i >= 1000 && i < 1000 + 150)) act.push_back(i);
+        for (uint32_t i : act) drift_one(i);
+        active_updates += act.size();
+        // Reference positions of every point at this tick, drifted or not.
+        Points at;
+        std::vector<double> r_at(n);
+        for (std::size_t j = 0; j < n; ++j) {
+          at.push(position(j, 0), position(j, 1), position(j, 2));
+          r_at[j] = clock_of[j] == now ? r[j] : r[j] * std::exp(grow[j] * (now - clock_of[j]));
+        }
+        const auto sl = build_symmetric_lists(t, r.data(), act);
+        const auto gl = build_gather_lists(t, r.data(), act);
+        for (std::size_t k = 0; k < act.size(); ++k) {
+          const uint32_t i = act[k];
+          const auto a = sl.of(k), c = gl.of(k);
+          ASSERT_EQ(std::vector<uint32_t>(a.begin(), a.end()), brute_sym(at, b, at.at(i), r_at[i], r_at))
+              << "periodic " << periodic << " sorted " << sorted << " step " << step;
+          ASSERT_EQ(std::vector<uint32_t>(c.begin(), c.end()), brute_gather(at, b, at.at(i), r_at[i]));
+        }
+        // New radii and velocities of the active points (their h and kicks), then the lists again.
+        for (uint32_t i : act) {
+          r[i] = std::clamp(r[i] * std::exp(0.3 * u(g)), 0.5 * r0, 2 * r0);
+          vx[i] += 0.5 * u(g);
+          vy[i] += 0.5 * u(g);
+          vz[i] += 0.5 * u(g);
+        }
+        t.update_radii(act);
+        for (uint32_t i : act) r_at[i] = r[i];
+        const auto s2 = build_symmetric_lists(t, r.data(), act);
+        for (std::size_t k = 0; k < act.size(); k += 7) {
+          const uint32_t i = act[k];
+          const auto a = s2.of(k);
+          ASSERT_EQ(std::vector<uint32_t>(a.begin(), a.end()), brute_sym(at, b, at.at(i), r_at[i], r_at));
+          std::vector<uint32_t> got;
+          t.query_symmetric(at.at(i), r[i], got);
+          ASSERT_EQ(got, brute_sym(at, b, at.at(i), r_at[i], r_at));
+        }
+      }
+      // Most drifts were of points near the active ones, not of every point at every tick.
+      EXPECT_LT(double(drifted), 0.5 * 25.0 * double(n)) << "rebuilds " << rebuilds;
+      EXPECT_GT(drifted, active_updates / 4);
     }
   }
 }

@@ -195,6 +195,9 @@ Schema build() {
   // (docs/VALIDATION.md "Session 12").
   s.add(ranged(def("integrator.limiter_ratio", T::Int, int64_t{2}, "largest ratio of neighbour time steps"), 2.0, 1024.0));
   s.add(def("integrator.global_steps", T::Bool, false, "all particles share the smallest time step"));
+  s.add(def("integrator.drift_on_demand", T::Bool, true,
+            "gas-only runs without self-gravity or source terms: a particle is drifted only when it is active "
+            "or a neighbour search reaches it (false: every position every step; results differ in rounding only)"));
 
   // [potential]: external static potentials
   s.add(choice(def("potential.type", T::String, std::string("none"), "external static potential"),

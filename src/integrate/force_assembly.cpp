@@ -17,6 +17,20 @@ void Simulation::update_gas_tree() {
   // sets and their order (sorted by index) do not depend on the topology, so this changes the
   // cost only, never a result.
   const std::size_t ng = p_.n_gas();
+  if (drift_on_demand_) {
+    // Drift on demand: the nodes' bounds are widened for the motion since their leaves were
+    // last drifted (O(nodes), no particle touched); rebuilt over drifted positions once the
+    // widened leaves have grown by kTreeRebuildGrowth.
+    if (gas_tree_valid_ && gas_tree_.lazy() && gas_tree_.x() == p_.x.data()) {
+      gas_tree_.begin_tick(ti_current_, drift_factor(0.0, static_cast<double>(ti_current_)));
+      if (!(gas_tree_.leaf_growth() > kTreeRebuildGrowth)) {
+        gas_tree_tick_ = ti_current_;
+        return;
+      }
+    }
+    build_gas_tree();
+    return;
+  }
   if (gas_tree_valid_ && gas_tree_.x() == p_.x.data()) {
     gas_tree_.refit();
     if (!(gas_tree_.leaf_growth() > kTreeRebuildGrowth)) {
@@ -25,6 +39,36 @@ void Simulation::update_gas_tree() {
     }
   }
   gas_tree_.build(p_.x.data(), p_.y.data(), p_.z.data(), ng, p_.box);
+  gas_tree_valid_ = true;
+  ++gas_tree_builds_;
+  gas_tree_tick_ = ti_current_;
+}
+
+void Simulation::build_gas_tree() {
+  // Drift on demand: every particle to now, the tree and every radius; from then on the tree
+  // drifts the leaves its searches reach, through drift_particle.
+  const std::size_t ng = p_.n_gas();
+  drift_all();
+  gas_tree_.build(p_.x.data(), p_.y.data(), p_.z.data(), ng, p_.box);
+  radii_.resize(ng);
+  for (std::size_t i = 0; i < ng; ++i) radii_[i] = zeta_ * p_.gas.h[i];
+  gas_tree_.set_radii(radii_.data());
+  tree::Octree::LazyDrift fns;
+  fns.drift = [this](std::span<const uint32_t> pts) {
+    for (uint32_t j : pts) drift_particle(j, ti_current_);
+  };
+  fns.motion = [this](std::span<const uint32_t> pts) {
+    // Bounds until the points' next drift: their velocities change only at kicks, when they are
+    // active (or in an active particle's list), and their leaf is then referenced again.
+    tree::Octree::LeafMotion m;
+    for (uint32_t j : pts) {
+      m.speed = {std::max(m.speed.x, std::abs(p_.vx[j])), std::max(m.speed.y, std::abs(p_.vy[j])),
+                 std::max(m.speed.z, std::abs(p_.vz[j]))};
+      m.growth = std::max(m.growth, comoving_divergence(p_.gas.div_v[j], p_.ti_begin[j]) / 3.0);
+    }
+    return m;
+  };
+  gas_tree_.enable_lazy(std::move(fns), ti_current_, drift_factor(0.0, static_cast<double>(ti_current_)));
   gas_tree_valid_ = true;
   ++gas_tree_builds_;
   gas_tree_tick_ = ti_current_;

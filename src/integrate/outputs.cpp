@@ -77,6 +77,9 @@ EnergyRow Simulation::energy() const {
 void Simulation::write_snapshot(int index) {
   predict_all_gas();  // every field at the snapshot time (restarts read them as they are)
   grav_rebuild_ = true;  // a restart from this snapshot starts with a fresh gravity tree
+  // ... and gas tree: with drift on demand the leaves a search reaches (hence the intervals each
+  // particle is drifted over, and the rounding of its position) depend on the tree.
+  gas_tree_valid_ = false;
   const auto t = phases_.scope("snapshots");
   SnapshotMeta meta;
   meta.time = time();

@@ -82,15 +82,25 @@ int64_t Simulation::run() {
 }
 
 void Simulation::collect_active() {
-  const auto t = phases_.scope("bookkeeping");
-  const std::size_t ng = p_.n_gas();
-  active_all_.clear();
-  active_gas_.clear();
-  for (std::size_t i = 0; i < p_.size(); ++i)
-    if (p_.ti_end[i] == ti_current_) {
-      active_all_.push_back(static_cast<uint32_t>(i));
-      if (i < ng) active_gas_.push_back(static_cast<uint32_t>(i));
-    }
+  {
+    const auto t = phases_.scope("bookkeeping");
+    const std::size_t ng = p_.n_gas();
+    active_all_.clear();
+    active_gas_.clear();
+    for (std::size_t i = 0; i < p_.size(); ++i)
+      if (p_.ti_end[i] == ti_current_) {
+        active_all_.push_back(static_cast<uint32_t>(i));
+        if (i < ng) active_gas_.push_back(static_cast<uint32_t>(i));
+      }
+  }
+  if (drift_on_demand_) {
+    // The active particles at the step's end (the group boxes of their searches); their
+    // neighbours are drifted by the gas tree as its searches reach them.
+    const auto tk = phases_.scope("kick/drift");
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(active_all_.size());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t k = 0; k < n; ++k) drift_particle(active_all_[static_cast<std::size_t>(k)], ti_current_);
+  }
 }
 
 void Simulation::maybe_reorder() {

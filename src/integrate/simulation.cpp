@@ -36,6 +36,7 @@ IntegratorParams IntegratorParams::from_config(const Config& cfg) {
     cfg.fail("integrator.limiter_ratio", "must be a power of two (time steps are powers of two)");
   p.limiter_bins = static_cast<int>(std::lround(std::log2(static_cast<double>(ratio))));
   p.global_steps = cfg.get_bool("integrator.global_steps");
+  p.drift_on_demand = cfg.get_bool("integrator.drift_on_demand");
   p.min_entropy = cfg.get_float("hydro.min_entropy");
   return p;
 }
@@ -212,6 +213,7 @@ void Simulation::start_from_ics(InitialConditions ics) {
   ti_current_ = 0;
   step_ = 0;
   last_reorder_step_ = 0;  // the reorder below
+  choose_drift();
   if (snapshot_interval_ > 0) {
     const double k = std::max(1.0, std::round(snapshot_interval_ / timeline_.dt_max));
     snap_ticks_ = static_cast<int64_t>(k) * timeline_.ticks_per_bin0();
@@ -334,6 +336,7 @@ void Simulation::start_from_restart(Particles p, const SnapshotMeta& meta) {
   timeline_.ti_end = static_cast<int64_t>(n0) * timeline_.ticks_per_bin0();
   ti_current_ = meta.ti_current;
   step_ = meta.step;
+  choose_drift();  // every position in a snapshot is at its time
   last_reorder_step_ = meta.last_reorder_step;
   if (sources_) {
     physics::SourceBudget b;

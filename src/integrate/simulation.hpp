@@ -40,6 +40,7 @@ struct IntegratorParams {
   bool limiter = true;
   int limiter_bins = 1;  // log2(integrator.limiter_ratio)
   bool global_steps = false;
+  bool drift_on_demand = true;  // integrator.drift_on_demand (used where drift_on_demand_ says)
   static IntegratorParams from_config(const Config& cfg);
 };
 
@@ -108,7 +109,13 @@ class Simulation {
   void compute_forces(std::span<const uint32_t> active_gas, std::span<const uint32_t> active_all);
   void update_gas_tree();  // refit, or rebuild once the leaves have grown (force_assembly.cpp)
   void open_kick();
-  int64_t drift_to_next();  // positions of all, h of the gas; the rest on demand:
+  int64_t drift_to_next();  // positions of all, h of the gas (unless drift_on_demand_); the rest on demand:
+  // Drift on demand (drift_on_demand_): particle i's position and h (and radii_) from its own
+  // last drift to tick ti; all particles to now (snapshots, energy rows, rebuilds, reorders).
+  void drift_particle(std::size_t i, int64_t ti);
+  void drift_all();
+  void choose_drift();  // drift_on_demand_ from the configuration and the run's physics
+  void build_gas_tree();
   void predict_gas(std::span<const uint32_t> idx);  // predicted gas state at now (no duplicates in idx)
   // hydro.isph_momentum = "continuity": rho of the active gas to the trapezoidal rule (kick_drift.cpp).
   void complete_continuity_density(std::span<const uint32_t> active_gas);
@@ -191,6 +198,12 @@ class Simulation {
   std::vector<int> pos_in_list_, need_;  // assign_time_steps scratch, -1 between calls
   std::vector<uint32_t> woken_;          // gas whose need_ entry is set
   std::vector<int64_t> ti_pred_;         // tick of each gas particle's predicted state (vp, A, rho, P, c)
+  // Drift on demand (kick_drift.cpp): gas-only runs without self-gravity or source terms, where
+  // nothing needs every position every step; the gas tree drifts the leaves its searches reach
+  // (tree::Octree::enable_lazy). ti_drift_: the tick of each particle's x and h.
+  bool drift_on_demand_ = false;
+  std::vector<int64_t> ti_drift_;
+  double drift_h_max_ = 0, zeta_ = 0;
   std::vector<uint8_t> predict_mark_;    // compute_forces scratch, 0 between calls
   std::vector<uint32_t> predict_todo_, matrix_todo_;
   EnergyLog energy_;

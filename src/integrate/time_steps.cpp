@@ -163,6 +163,7 @@ void Simulation::shorten_step(uint32_t j, int bin) {
   const int64_t s = timeline_.step_ticks(bin);
   const int64_t te = (ti_current_ / s + 1) * s;
   if (te >= p_.ti_end[j]) return;
+  if (drift_on_demand_) drift_particle(j, ti_current_);  // (it is: it is in an active particle's list)
   const double mid_new = 0.5 * static_cast<double>(p_.ti_begin[j] + te),
                mid_old = 0.5 * static_cast<double>(p_.ti_begin[j] + p_.ti_end[j]);
   const double undo = kick_factor(mid_new, mid_old), undo_a = entropy_kick_factor(mid_new, mid_old);

@@ -111,6 +111,8 @@ void Octree::build(const double* x, const double* y, const double* z, std::size_
   z_ = z;
   r_ = nullptr;
   pr_ = nullptr;
+  lazy_ = false;
+  lazy_fns_ = {};
   n_ = n;
   box_ = box;
   leaf_size_ = std::max(1, leaf_size);
@@ -318,6 +320,163 @@ void Octree::refit() {
 void Octree::set_radii(const double* r) {
   r_ = r;
   refit_radii();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Drift on demand (octree.hpp, enable_lazy).
+
+void Octree::enable_lazy(LazyDrift fns, int64_t tick, double clock) {
+  if (!fns.drift || !fns.motion) throw Error("Octree::enable_lazy: both the drift and the motion functions are needed");
+  if (r_ == nullptr) throw Error("Octree::enable_lazy: call set_radii() first");
+  lazy_fns_ = std::move(fns);
+  tick_ = tick;
+  clock_ = clock;
+  const std::size_t nn = nodes_.size();
+  ref_lo_.resize(nn);
+  ref_hi_.resize(nn);
+  ref_r_.resize(nn);
+  ref_clock_.assign(nn, clock);
+  motion_.assign(nn, LeafMotion{});
+  leaf_tick_.reset(new std::atomic<int64_t>[nn]);
+  points_.resize(n_);
+  leaf_of_slot_.resize(n_);
+  for (std::size_t a = 0; a < nn; ++a) {
+    const Node& q = nodes_[a];
+    ref_lo_[a] = q.lo;
+    ref_hi_[a] = q.hi;
+    ref_r_[a] = q.r_max;
+    // Every point is at `tick`: the next begin_tick takes every leaf's reference from them.
+    leaf_tick_[a].store(tick, std::memory_order_relaxed);
+    if (q.child >= 0) continue;
+    for (uint32_t k = q.first; k < q.first + q.count; ++k) leaf_of_slot_[k] = int32_t(a);
+  }
+  for (std::size_t k = 0; k < n_; ++k) points_[k] = identity_ ? uint32_t(k) : idx_[k];
+  slot_of_.clear();
+  if (!identity_) {
+    slot_of_.resize(n_);
+    for (std::size_t k = 0; k < n_; ++k) slot_of_[idx_[k]] = uint32_t(k);
+  }
+  lazy_ = true;
+}
+
+void Octree::bring_up_to_date(int32_t node) const {
+  std::atomic<int64_t>& st = leaf_tick_[std::size_t(node)];
+  int64_t seen = st.load(std::memory_order_acquire);
+  if (seen != kBusy && seen != tick_ && st.compare_exchange_strong(seen, kBusy, std::memory_order_acq_rel)) {
+    const Node& q = nodes_[std::size_t(node)];
+    lazy_fns_.drift(std::span<const uint32_t>(points_.data() + q.first, q.count));
+    if (!identity_) {  // the tree-order copies of the drifted points
+      auto& self = const_cast<Octree&>(*this);
+      for (uint32_t k = q.first; k < q.first + q.count; ++k) {
+        const uint32_t i = idx_[k];
+        self.cx_[k] = x_[i];
+        self.cy_[k] = y_[i];
+        self.cz_[k] = z_[i];
+        self.cr_[k] = r_[i];
+      }
+    }
+    st.store(tick_, std::memory_order_release);
+    return;
+  }
+  while (st.load(std::memory_order_acquire) != tick_) {
+#if defined(__AVX2__)
+    _mm_pause();
+#endif
+  }
+}
+
+void Octree::reference_leaf(int32_t node) {
+  // The points of the leaf are at the last tick (or later: the active ones, drifted by the
+  // caller before this tick's searches), the velocities those they drift with from there.
+  const Node& q = nodes_[std::size_t(node)];
+  Vec3 lo{px_[q.first], py_[q.first], pz_[q.first]}, hi = lo;
+  double r = pr_[q.first];
+  for (uint32_t k = q.first + 1; k < q.first + q.count; ++k) {
+    lo = {std::min(lo.x, px_[k]), std::min(lo.y, py_[k]), std::min(lo.z, pz_[k])};
+    hi = {std::max(hi.x, px_[k]), std::max(hi.y, py_[k]), std::max(hi.z, pz_[k])};
+    r = std::max(r, pr_[k]);
+  }
+  const std::size_t a = std::size_t(node);
+  ref_lo_[a] = lo;
+  ref_hi_[a] = hi;
+  ref_r_[a] = r;
+  ref_clock_[a] = clock_;
+  motion_[a] = lazy_fns_.motion(std::span<const uint32_t>(points_.data() + q.first, q.count));
+}
+
+void Octree::begin_tick(int64_t tick, double clock) {
+  if (!lazy_) throw Error("Octree::begin_tick: the tree is not lazy (enable_lazy)");
+  const int64_t nn = int64_t(nodes_.size());
+  // Rounding: a point's position is a sum of drift increments, the clock a difference of
+  // integrals; the widening gets a relative and an absolute margin far above both.
+  double scale = 0;
+  if (nn > 0)
+    for (int k = 0; k < 3; ++k) scale = std::max({scale, std::abs(nodes_[0].lo[k]), std::abs(nodes_[0].hi[k])});
+  const double pad = 1e-12 * std::max(scale, 1e-300);
+  double ext = 0;
+  bool wrapped = false;
+  Node* nd = nodes_.data();
+#pragma omp parallel for schedule(static) if (nn > 4096) reduction(+ : ext) reduction(|| : wrapped)
+  for (int64_t a = 0; a < nn; ++a) {
+    Node& q = nd[a];
+    if (q.child >= 0) continue;
+    if (leaf_tick_[std::size_t(a)].load(std::memory_order_relaxed) == tick_) reference_leaf(int32_t(a));
+    const double dD = std::max(0.0, clock - ref_clock_[std::size_t(a)]) * (1 + 1e-9);
+    const LeafMotion& mo = motion_[std::size_t(a)];
+    const Vec3 &lo = ref_lo_[std::size_t(a)], &hi = ref_hi_[std::size_t(a)];
+    for (int k = 0; k < 3; ++k) {
+      const double w = mo.speed[k] * dD + pad;
+      q.lo[k] = lo[k] - w;
+      q.hi[k] = hi[k] + w;
+      ext += q.hi[k] - q.lo[k];
+      wrapped = wrapped || hi[k] - lo[k] > hl_[k];  // a point wrapped across a periodic face
+    }
+    q.r_max = std::min(ref_r_[std::size_t(a)] * std::exp(mo.growth * dD) * (1 + 1e-12), max_radius_);
+  }
+  leaf_extent_ = wrapped ? std::numeric_limits<double>::infinity() : ext;
+  tick_ = tick;
+  clock_ = clock;
+  widen_nodes();
+}
+
+void Octree::widen_nodes() {
+  // Children have larger indices than their parent: a reverse sweep is bottom-up.
+  Node* nd = nodes_.data();
+  for (int64_t a = int64_t(nodes_.size()) - 1; a >= 0; --a) {
+    Node& q = nd[a];
+    if (q.child < 0) continue;
+    Vec3 lo = nd[q.child].lo, hi = nd[q.child].hi;
+    double r = nd[q.child].r_max;
+    for (int32_t c = 1; c < q.n_children; ++c) {
+      const Node& ch = nd[q.child + c];
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::min(lo[k], ch.lo[k]);
+        hi[k] = std::max(hi[k], ch.hi[k]);
+      }
+      r = std::max(r, ch.r_max);
+    }
+    q.lo = lo;
+    q.hi = hi;
+    q.r_max = r;
+  }
+}
+
+void Octree::update_radii(std::span<const uint32_t> points) {
+  if (r_ == nullptr) throw Error("Octree::update_radii: call set_radii() first");
+  if (!lazy_) {
+    refit_radii();
+    return;
+  }
+  Node* nd = nodes_.data();
+  for (uint32_t i : points) {
+    if (i >= n_) throw Error("Octree::update_radii: point index out of range");
+    const uint32_t s = identity_ ? i : slot_of_[i];
+    if (!identity_) cr_[s] = r_[i];
+    Node& leaf = nd[leaf_of_slot_[s]];
+    leaf.r_max = std::max(leaf.r_max, r_[i]);
+  }
+  // The internal nodes' r_max (and their boxes, unchanged) from the leaves.
+  widen_nodes();
 }
 
 namespace {
@@ -627,6 +786,7 @@ struct ListBuilder {
         }
       }
       for (int32_t leaf : sel) {
+        if (t.lazy_) t.ensure_leaf(leaf);  // drift on demand: the leaf's points at this tick
         const Node& nd = t.nodes_[leaf];
         const uint32_t e = nd.first + nd.count;
         uint32_t s = nd.first;

@@ -8,6 +8,7 @@
 // Indices returned by queries are point indices 0..n-1 of the arrays passed to build().
 // Periodic dimensions use the minimum image; open dimensions have no wrap.
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -58,6 +59,40 @@ class Octree {
   // Per-point search radii (e.g. zeta*h_j), stored as pointer, for symmetric queries; refits r_max.
   void set_radii(const double* r);
 
+  // Drift on demand (the simulation's individual time steps; docs/DESIGN.md). With a few per
+  // cent of the gas active per step, drifting every point and refitting every node each step is
+  // the O(N) work that SWIFT and GADGET-4 avoid. A lazy tree keeps each leaf's box and largest
+  // radius as of the tick its points were last brought up to date, with bounds on their motion
+  // since (speed per axis, growth rate of the radius, per unit of the drift clock D = int dt / a^2),
+  // and widens every node's bounds by them at each tick (O(nodes), no point is touched). A search
+  // that reaches a leaf first brings its points to the tick (`drift`: once per leaf and tick,
+  // whichever thread gets there first, the others wait). The sets found are those of the drifted
+  // positions and radii: the widened bounds only prune less.
+  struct LeafMotion {
+    Vec3 speed{0, 0, 0};  // max |dx_k / dD| of the points until their next drift
+    double growth = 0;    // max d ln r / dD (>= 0)
+  };
+  struct LazyDrift {
+    // Brings these points (and the radii array given to set_radii) to the current tick; points
+    // already there are left alone. Called inside parallel regions: must not throw.
+    std::function<void(std::span<const uint32_t>)> drift;
+    std::function<LeafMotion(std::span<const uint32_t>)> motion;
+  };
+  // After build() and set_radii(), every point at `tick` (drift clock `clock`). build() ends it.
+  void enable_lazy(LazyDrift fns, int64_t tick, double clock);
+  bool lazy() const { return lazy_; }
+  // A new tick: the leaves brought up to date at the last tick get their reference box, radius
+  // and motion bounds from their points; every node's bounds are widened for the time since
+  // its reference. leaf_growth() then measures the widened leaves (the caller rebuilds when they
+  // have grown too much).
+  void begin_tick(int64_t tick, double clock);
+  // The radii of these points changed (the active particles' h): the copies in tree order and
+  // their leaves' r_max follow (r_max only grows until the next reference; lazy trees), else
+  // as set_radii(radii pointer).
+  void update_radii(std::span<const uint32_t> points);
+  // Brings leaf node `node` to the current tick (lazy trees; a no-op once done).
+  void ensure_leaf(int32_t node) const;
+
   // All points j with |x_j - p| < radius. Appends to out (does not clear).
   void query_radius(const Vec3& p, double radius, std::vector<uint32_t>& out) const;
   // All points j with |x_j - p| < max(radius, r_j) (needs set_radii). Appends to out.
@@ -75,6 +110,7 @@ class Octree {
   // Tree slot -> point index (identity when the points were given in Morton order).
   bool identity_order() const { return identity_; }
   bool has_radii() const { return pr_ != nullptr; }
+  const double* radii() const { return r_; }  // the array given to set_radii
 
   std::size_t size() const { return n_; }
   const Box& box() const { return box_; }
@@ -108,6 +144,25 @@ class Octree {
   double max_radius_ = std::numeric_limits<double>::infinity();
   double leaf_extent_ = 0, built_extent_ = 0;  // summed leaf box edges: now, at the build
 
+  // Drift on demand (enable_lazy): per node (leaves only) the reference box and radius, the
+  // motion bounds and the drift clock of the reference; per leaf the tick it was last brought
+  // up to date (kBusy while a thread does it).
+  bool lazy_ = false;
+  LazyDrift lazy_fns_;
+  int64_t tick_ = 0;
+  double clock_ = 0;
+  std::vector<Vec3> ref_lo_, ref_hi_;
+  std::vector<double> ref_r_, ref_clock_;
+  std::vector<LeafMotion> motion_;
+  std::unique_ptr<std::atomic<int64_t>[]> leaf_tick_;
+  std::vector<uint32_t> points_;                 // slot -> point (idx_, or the identity)
+  std::vector<uint32_t> slot_of_;                // point -> slot (empty when identity_)
+  std::vector<int32_t> leaf_of_slot_;            // slot -> its leaf node
+  static constexpr int64_t kBusy = std::numeric_limits<int64_t>::min();
+  void bring_up_to_date(int32_t node) const;
+  void reference_leaf(int32_t node);
+  void widen_nodes();
+
   void copy_to_tree_order();
   void refit_bounds();
   void refit_radii();
@@ -130,6 +185,10 @@ class Octree {
   void visit(const Vec3& p, double radius, Fn&& fn) const;
 };
 
+inline void Octree::ensure_leaf(int32_t node) const {
+  if (leaf_tick_[std::size_t(node)].load(std::memory_order_acquire) != tick_) bring_up_to_date(node);
+}
+
 template <bool Sym, class Fn>
 void Octree::visit(const Vec3& p, double radius, Fn&& fn) const {
   if (nodes_.empty()) return;
@@ -143,6 +202,7 @@ void Octree::visit(const Vec3& p, double radius, Fn&& fn) const {
     const double nr = Sym ? std::max(radius, nd.r_max) : radius;
     if (node_dist2(nd, p) >= nr * nr) continue;
     if (nd.child < 0) {
+      if (lazy_) ensure_leaf(int32_t(&nd - nodes));
       const uint32_t e = nd.first + nd.count;
       for (uint32_t k = nd.first; k < e; ++k) {
         const Vec3 d{wrap_sep(px_[k] - p.x, 0), wrap_sep(py_[k] - p.y, 1),
