@@ -427,30 +427,13 @@ dt_max = 0.01
   EXPECT_EQ(a->steps(), b->steps());
   EXPECT_EQ(a->woken_steps(), b->woken_steps());
   EXPECT_GT(a->woken_steps(), 0u);
-  const Particles &p = a->particles(), &q = b->particles();
-  ASSERT_EQ(p.size(), q.size());
-  // The particles may be in another order (the Morton reorder breaks ties of equal keys
-  // differently once the positions differ in rounding): matched by id.
-  std::vector<std::size_t> ia(p.size()), ib(q.size());
-  for (std::size_t i = 0; i < p.size(); ++i) ia[i] = ib[i] = i;
-  std::sort(ia.begin(), ia.end(), [&](std::size_t x, std::size_t y) { return p.id[x] < p.id[y]; });
-  std::sort(ib.begin(), ib.end(), [&](std::size_t x, std::size_t y) { return q.id[x] < q.id[y]; });
-  double dx = 0, dv = 0, vmax = 0, dA = 0, dh = 0;
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    const std::size_t i = ia[k], j = ib[k];
-    ASSERT_EQ(p.id[i], q.id[j]);
-    dx = std::max(dx, norm(p.box.separation(p.pos(i), q.pos(j))));
-    dv = std::max(dv, norm(p.vel(i) - q.vel(j)));
-    vmax = std::max(vmax, norm(q.vel(j)));
-    dA = std::max(dA, std::abs(p.gas.entropy[i] / q.gas.entropy[j] - 1));
-    dh = std::max(dh, std::abs(p.gas.h[i] / q.gas.h[j] - 1));
-  }
+  const auto d = testsupport::difference_by_id(a->particles(), b->particles());
   std::printf("drift on demand against every particle drifted: max |dx| %.2e, |dv| %.2e of v_max %.3g, "
-              "A %.2e, h %.2e (relative)\n", dx, dv, vmax, dA, dh);
-  EXPECT_LT(dx, 1e-10);
-  EXPECT_LT(dv, 1e-8 * vmax);
-  EXPECT_LT(dA, 1e-9);
-  EXPECT_LT(dh, 1e-10);
+              "A %.2e, h %.2e (relative)\n", d.dx, d.dv, d.v_max, d.entropy, d.h);
+  EXPECT_LT(d.dx, 1e-10);
+  EXPECT_LT(d.dv, 1e-8 * d.v_max);
+  EXPECT_LT(d.entropy, 1e-9);
+  EXPECT_LT(d.h, 1e-10);
 }
 
 class EngineRestart : public ::testing::TestWithParam<const char*> {};

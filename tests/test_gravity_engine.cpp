@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "core/error.hpp"
 #include "integrate/simulation.hpp"
@@ -176,6 +177,42 @@ softening_length = 0.02
   return {wmin, thmax, drift};
 }
 }  // namespace
+
+// Drift on demand with self-gravity (integrator.drift_on_demand): every position is drifted each
+// step (the gravity tree reads them all), h as the gas tree's searches reach it. Against the
+// drift of every h at every step: the same Evrard collapse to rounding (individual steps; the
+// collapse compresses h by ~4 by t = 0.8).
+TEST(GravityEngine, DriftOnDemandOfTheGasMatchesTheFullDrift) {
+  auto run = [](bool on) {
+    auto cfg = run_config(R"(
+[run]
+t_end = 0.8
+[ics]
+problem = "evrard"
+resolution = 5
+[output]
+dir = "x"
+[integrator]
+dt_max = 0.05
+[gravity]
+enabled = true
+softening_length = 0.02
+)", on ? "grav_drift_on_demand_on" : "grav_drift_on_demand_off",
+                          {std::string("integrator.drift_on_demand=") + (on ? "true" : "false")});
+    auto sim = std::make_unique<integrate::Simulation>(cfg, quiet());
+    sim->run();
+    return sim;
+  };
+  const auto a = run(true), b = run(false);
+  EXPECT_EQ(a->steps(), b->steps());
+  const auto d = testsupport::difference_by_id(a->particles(), b->particles());
+  std::printf("Evrard, drift on demand against the full drift: max |dx| %.2e, |dv| %.2e of v_max %.3g, A %.2e, "
+              "h %.2e (relative), %lld steps\n", d.dx, d.dv, d.v_max, d.entropy, d.h, static_cast<long long>(a->steps()));
+  EXPECT_LT(d.dx, 1e-9);
+  EXPECT_LT(d.dv, 1e-7 * d.v_max);
+  EXPECT_LT(d.entropy, 1e-7);
+  EXPECT_LT(d.h, 1e-9);
+}
 
 TEST(GravityEngine, EvrardCollapseConservesEnergyStandardSPH) {
   const auto [wmin, thmax, drift] = small_evrard("standard", "std");

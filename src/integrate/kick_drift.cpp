@@ -42,7 +42,7 @@ int64_t Simulation::drift_to_next() {
   const auto t = phases_.scope("kick/drift");
   int64_t ti_next = timeline_.ti_end;
   for (std::size_t i = 0; i < p_.size(); ++i) ti_next = std::min(ti_next, p_.ti_end[i]);
-  if (drift_on_demand_) {
+  if (drift_positions_on_demand_) {
     // Nothing moves here: the active particles are drifted by collect_active, the others when
     // a neighbour search reaches their leaf of the gas tree (build_gas_tree).
     ti_current_ = ti_next;
@@ -57,6 +57,19 @@ int64_t Simulation::drift_to_next() {
   // Positions of everyone, and h of the gas (the neighbour searches need every h: symmetric
   // lists, eq. 9); the rest of the gas state is predicted on demand (predict_gas), so a step with
   // few active particles does not pay the O(N) transcendental functions of the full prediction.
+  // With drift on demand (self-gravity reads every position) h is drifted as the gas tree's
+  // searches reach it (drift_particle), and this loop is the positions' alone.
+  if (drift_on_demand_) {
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p_.size());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      p_.x[i] = p_.box.wrap(p_.x[i] + p_.vx[i] * dt, 0);
+      p_.y[i] = p_.box.wrap(p_.y[i] + p_.vy[i] * dt, 1);
+      p_.z[i] = p_.box.wrap(p_.z[i] + p_.vz[i] * dt, 2);
+    }
+    ti_current_ = ti_next;
+    return ti_next;
+  }
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < p_.size(); ++i) {
     p_.x[i] = p_.box.wrap(p_.x[i] + p_.vx[i] * dt, 0);
@@ -73,11 +86,13 @@ int64_t Simulation::drift_to_next() {
 }
 
 void Simulation::choose_drift() {
-  // Drift on demand needs no consumer of every position at every step: self-gravity's tree and
-  // the source terms' searches (star formation, feedback) read them all, and particles that are
-  // not gas have no gas tree to be drifted through. Elsewhere every position is drifted each step.
-  drift_on_demand_ = ip_.drift_on_demand && !grav_ && !sources_ && p_.n_gas() > 0 && p_.n_gas() == p_.size();
-  ti_drift_.assign(drift_on_demand_ ? p_.size() : 0, ti_current_);
+  // Drift on demand of h and the gas tree: any run with gas and without source terms (star
+  // formation and feedback search, heat and kick gas the hydro searches did not reach). Of the
+  // positions too where nothing else reads them all: no self-gravity (its tree needs every
+  // position every step), and gas only (other particles have no gas tree to be drifted through).
+  drift_on_demand_ = ip_.drift_on_demand && !sources_ && p_.n_gas() > 0;
+  drift_positions_on_demand_ = drift_on_demand_ && !grav_ && p_.n_gas() == p_.size();
+  ti_drift_.assign(drift_on_demand_ ? p_.n_gas() : 0, ti_current_);
   drift_h_max_ = hydro::max_smoothing_length(p_.box, hp_);
   zeta_ = hydro::kernel_support(hp_);
 }
@@ -87,24 +102,25 @@ void Simulation::drift_particle(std::size_t i, int64_t ti) {
   // with the half-kicked v, h with the div v of its last force evaluation (d ln h/dt = div v / 3).
   // The interval never holds a kick: velocities change only at the particle's step boundaries
   // and in the limiter's wake-up, where it is active or in an active particle's list (drifted).
+  // (Gas only: drift_on_demand_ drifts the gas tree's points.)
   const int64_t t0 = ti_drift_[i];
   if (t0 == ti) return;
   const double dt = drift_factor(static_cast<double>(t0), static_cast<double>(ti));
-  p_.x[i] = p_.box.wrap(p_.x[i] + p_.vx[i] * dt, 0);
-  p_.y[i] = p_.box.wrap(p_.y[i] + p_.vy[i] * dt, 1);
-  p_.z[i] = p_.box.wrap(p_.z[i] + p_.vz[i] * dt, 2);
-  if (i < p_.n_gas()) {
-    auto& g = p_.gas;
-    const double div = comoving_divergence(g.div_v[i], p_.ti_begin[i]);
-    g.h[i] = std::min(drift_h_max_, g.h[i] * std::exp(div * dt / 3.0));
-    if (i < radii_.size()) radii_[i] = zeta_ * g.h[i];  // the gas tree's search radius of i
+  if (drift_positions_on_demand_) {
+    p_.x[i] = p_.box.wrap(p_.x[i] + p_.vx[i] * dt, 0);
+    p_.y[i] = p_.box.wrap(p_.y[i] + p_.vy[i] * dt, 1);
+    p_.z[i] = p_.box.wrap(p_.z[i] + p_.vz[i] * dt, 2);
   }
+  auto& g = p_.gas;
+  const double div = comoving_divergence(g.div_v[i], p_.ti_begin[i]);
+  g.h[i] = std::min(drift_h_max_, g.h[i] * std::exp(div * dt / 3.0));
+  if (i < radii_.size()) radii_[i] = zeta_ * g.h[i];  // the gas tree's search radius of i
   ti_drift_[i] = ti;
 }
 
 void Simulation::drift_all() {
   if (!drift_on_demand_) return;
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p_.size());
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p_.n_gas());
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t i = 0; i < n; ++i) drift_particle(static_cast<std::size_t>(i), ti_current_);
 }

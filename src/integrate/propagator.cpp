@@ -97,9 +97,9 @@ void Simulation::collect_active() {
     // The active particles at the step's end (the group boxes of their searches); their
     // neighbours are drifted by the gas tree as its searches reach them.
     const auto tk = phases_.scope("kick/drift");
-    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(active_all_.size());
+    const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(active_gas_.size());
 #pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t k = 0; k < n; ++k) drift_particle(active_all_[static_cast<std::size_t>(k)], ti_current_);
+    for (std::ptrdiff_t k = 0; k < n; ++k) drift_particle(active_gas_[static_cast<std::size_t>(k)], ti_current_);
   }
 }
 

@@ -198,10 +198,11 @@ class Simulation {
   std::vector<int> pos_in_list_, need_;  // assign_time_steps scratch, -1 between calls
   std::vector<uint32_t> woken_;          // gas whose need_ entry is set
   std::vector<int64_t> ti_pred_;         // tick of each gas particle's predicted state (vp, A, rho, P, c)
-  // Drift on demand (kick_drift.cpp): gas-only runs without self-gravity or source terms, where
-  // nothing needs every position every step; the gas tree drifts the leaves its searches reach
-  // (tree::Octree::enable_lazy). ti_drift_: the tick of each particle's x and h.
-  bool drift_on_demand_ = false;
+  // Drift on demand (kick_drift.cpp, choose_drift): the gas tree drifts the leaves its searches
+  // reach (tree::Octree::enable_lazy): h, and x where nothing else needs every position every
+  // step. ti_drift_: the tick of each gas particle's h (and x).
+  bool drift_on_demand_ = false;            // h of the gas and the gas tree
+  bool drift_positions_on_demand_ = false;  // and the positions (no self-gravity, gas only)
   std::vector<int64_t> ti_drift_;
   double drift_h_max_ = 0, zeta_ = 0;
   std::vector<uint8_t> predict_mark_;    // compute_forces scratch, 0 between calls

@@ -1,6 +1,11 @@
 #include "support/state_compare.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <numeric>
 #include <sstream>
+#include <stdexcept>
+#include <vector>
 
 #include "core/particle_fields.hpp"
 
@@ -45,6 +50,30 @@ std::string first_difference(const Particles& a, const Particles& b, bool all_fi
     if (!d.empty()) return d;
   }
   return {};
+}
+
+StateDifference difference_by_id(const Particles& a, const Particles& b) {
+  if (a.size() != b.size() || a.count != b.count) throw std::runtime_error("difference_by_id: different particle counts");
+  auto by_id = [](const Particles& p) {
+    std::vector<std::size_t> o(p.size());
+    std::iota(o.begin(), o.end(), std::size_t{0});
+    std::sort(o.begin(), o.end(), [&](std::size_t x, std::size_t y) { return p.id[x] < p.id[y]; });
+    return o;
+  };
+  const std::vector<std::size_t> ia = by_id(a), ib = by_id(b);
+  StateDifference d;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const std::size_t i = ia[k], j = ib[k];
+    if (a.id[i] != b.id[j]) throw std::runtime_error("difference_by_id: the runs hold different particles");
+    d.dx = std::max(d.dx, norm(b.box.separation(a.pos(i), b.pos(j))));
+    d.dv = std::max(d.dv, norm(a.vel(i) - b.vel(j)));
+    d.v_max = std::max(d.v_max, norm(b.vel(j)));
+    if (i < a.n_gas() && j < b.n_gas()) {
+      d.entropy = std::max(d.entropy, std::abs(a.gas.entropy[i] / b.gas.entropy[j] - 1));
+      d.h = std::max(d.h, std::abs(a.gas.h[i] / b.gas.h[j] - 1));
+    }
+  }
+  return d;
 }
 
 }  // namespace isph::testsupport
