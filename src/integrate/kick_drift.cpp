@@ -21,8 +21,13 @@ void Simulation::open_kick() {
   const auto t = phases_.scope("kick/drift");
   const std::size_t ng = p_.n_gas();
   const double amin = ip_.min_entropy;
+  // The particles starting a step now are those whose step ended now (active_all_: their new
+  // steps begin here), unless the index was just rebuilt (start, restart, permutations): a scan.
+  const bool all = !step_index_valid_;
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(all ? p_.size() : active_all_.size());
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < p_.size(); ++i) {
+  for (std::ptrdiff_t k = 0; k < n; ++k) {
+    const std::size_t i = all ? static_cast<std::size_t>(k) : active_all_[static_cast<std::size_t>(k)];
     if (p_.ti_begin[i] != ti_current_) continue;
     const double t0 = static_cast<double>(p_.ti_begin[i]), tm = 0.5 * static_cast<double>(p_.ti_begin[i] + p_.ti_end[i]);
     kick_velocity(i, kick_factor(t0, tm));
@@ -40,8 +45,17 @@ void Simulation::open_kick() {
 
 int64_t Simulation::drift_to_next() {
   const auto t = phases_.scope("kick/drift");
+  // The earliest step end: the first bucket of the index with a current entry.
+  if (!step_index_valid_) index_step_ends();
   int64_t ti_next = timeline_.ti_end;
-  for (std::size_t i = 0; i < p_.size(); ++i) ti_next = std::min(ti_next, p_.ti_end[i]);
+  while (!step_ends_.empty()) {
+    const auto it = step_ends_.begin();
+    if (std::any_of(it->second.begin(), it->second.end(), [&](uint32_t i) { return p_.ti_end[i] == it->first; })) {
+      ti_next = std::min(ti_next, it->first);
+      break;
+    }
+    step_ends_.erase(it);  // only woken particles' stale entries
+  }
   if (drift_positions_on_demand_) {
     // Nothing moves here: the active particles are drifted by collect_active, the others when
     // a neighbour search reaches their leaf of the gas tree (build_gas_tree).

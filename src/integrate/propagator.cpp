@@ -10,8 +10,11 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
+#include "core/error.hpp"
 #include "hydro/hydro.hpp"
 #include "integrate/simulation.hpp"
 
@@ -81,17 +84,33 @@ int64_t Simulation::run() {
   return steps_here;
 }
 
+void Simulation::index_step_ends() {
+  step_ends_.clear();
+  for (std::size_t i = 0; i < p_.size(); ++i) step_ends_[p_.ti_end[i]].push_back(static_cast<uint32_t>(i));
+  step_index_valid_ = true;
+}
+
 void Simulation::collect_active() {
   {
     const auto t = phases_.scope("bookkeeping");
     const std::size_t ng = p_.n_gas();
     active_all_.clear();
     active_gas_.clear();
-    for (std::size_t i = 0; i < p_.size(); ++i)
-      if (p_.ti_end[i] == ti_current_) {
-        active_all_.push_back(static_cast<uint32_t>(i));
-        if (i < ng) active_gas_.push_back(static_cast<uint32_t>(i));
-      }
+    // The current entries of this tick's bucket, in index order (as a scan would give them).
+    const auto it = step_ends_.find(ti_current_);
+    if (it != step_ends_.end()) {
+      for (uint32_t i : it->second)
+        if (p_.ti_end[i] == ti_current_) active_all_.push_back(i);
+      step_ends_.erase(it);
+    }
+    std::sort(active_all_.begin(), active_all_.end());
+    active_all_.erase(std::unique(active_all_.begin(), active_all_.end()), active_all_.end());
+    for (uint32_t i : active_all_)
+      if (i < ng) active_gas_.push_back(i);
+    // Every step ends at a bin-0 boundary at the latest: there every particle is active.
+    if (ti_current_ % timeline_.ticks_per_bin0() == 0 && active_all_.size() != p_.size())
+      throw Error("internal error: " + std::to_string(p_.size() - active_all_.size()) +
+                  " particles missing from the active set at a synchronisation point (step-end index)");
   }
   if (drift_on_demand_) {
     // The active particles at the step's end (the group boxes of their searches); their

@@ -168,6 +168,7 @@ std::string Simulation::snapshot_path(int index) const {
 void Simulation::reorder() {
   // Space-filling-curve order of each type's range: neighbours in memory are neighbours in space.
   grav_rebuild_ = true;
+  step_index_valid_ = false;
   for (int t = 0; t < kNumTypes; ++t) {
     const std::size_t n = p_.count[t], o = p_.offset(t);
     if (n < 2) continue;
@@ -214,6 +215,7 @@ void Simulation::start_from_ics(InitialConditions ics) {
   step_ = 0;
   last_reorder_step_ = 0;  // the reorder below
   choose_drift();
+  step_index_valid_ = false;
   if (snapshot_interval_ > 0) {
     const double k = std::max(1.0, std::round(snapshot_interval_ / timeline_.dt_max));
     snap_ticks_ = static_cast<int64_t>(k) * timeline_.ticks_per_bin0();
@@ -337,6 +339,7 @@ void Simulation::start_from_restart(Particles p, const SnapshotMeta& meta) {
   ti_current_ = meta.ti_current;
   step_ = meta.step;
   choose_drift();  // every position in a snapshot is at its time
+  step_index_valid_ = false;
   last_reorder_step_ = meta.last_reorder_step;
   if (sources_) {
     physics::SourceBudget b;

@@ -101,6 +101,14 @@ class Simulation {
   // One step (propagator.cpp) and its stages.
   void step();
   void collect_active();  // active_all_, active_gas_: the particles whose step ends now
+  // The particles by the tick their step ends (propagator.cpp): an entry is current while
+  // p_.ti_end[i] equals its key (a woken particle leaves a stale one behind, dropped when met).
+  // Rebuilt by one scan where step_index_valid_ is false (start, restart, permutations); then
+  // the next step's end, the active set and the particles starting a step cost O(active).
+  void index_step_ends();
+  void note_step_end(uint32_t i) {
+    if (step_index_valid_) step_ends_[p_.ti_end[i]].push_back(i);
+  }
   void maybe_reorder();
   void apply_sources();         // sources.cpp
   void convert_gas_to_stars();  // sources.cpp
@@ -216,6 +224,8 @@ class Simulation {
   int64_t snap_ticks_ = 0;             // snapshot spacing in ticks (0: only t_end)
   double next_energy_time_ = 0;
   std::vector<uint32_t> active_all_, active_gas_;  // of the current step
+  std::map<int64_t, std::vector<uint32_t>> step_ends_;  // index_step_ends
+  bool step_index_valid_ = false;  // step_ends_ holds every particle; active_all_ = the particles starting a step now
   std::vector<uint32_t> kicked_gas_;               // close_kick: the active gas (= active_gas_) and
   std::vector<double> kicked_gas_dt_;              // the physical length of the step each ended
   // Radiative physics (src/physics; null when cooling, star formation and feedback are off).

@@ -87,6 +87,7 @@ void Simulation::convert_gas_to_stars() {
   const auto t = phases_.scope("sources");
   const ParticleMoves mv = p_.convert_gas_to_stars(pending_.converted, pending_.converted_stamp);
   grav_rebuild_ = true;  // particles moved between the type ranges
+  step_index_valid_ = false;
   // The driver's own gas arrays follow the moves; the rest is rebuilt by the next force step.
   mv.apply_gas(ti_pred_);
   if (!a_old_.empty()) mv.apply(a_old_);

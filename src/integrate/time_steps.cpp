@@ -130,6 +130,7 @@ void Simulation::assign_time_steps(std::span<const uint32_t> active_all, bool in
     p_.time_bin[i] = static_cast<int8_t>(b);
     p_.ti_begin[i] = ti_current_;
     p_.ti_end[i] = ti_current_ + timeline_.step_ticks(b);
+    note_step_end(i);
   }
   if (ip_.limiter && !initial && !nl_owner_.empty() && !ip_.global_steps) {
     // Wake-up (Saitoh & Makino 2009; Durier & Dalla Vecchia 2012): an inactive neighbour whose
@@ -171,6 +172,7 @@ void Simulation::shorten_step(uint32_t j, int bin) {
   p_.gas.entropy[j] -= p_.gas.dentropy_dt[j] * undo_a;
   p_.ti_end[j] = te;
   p_.time_bin[j] = static_cast<int8_t>(bin);
+  note_step_end(j);
 }
 
 }  // namespace isph::integrate

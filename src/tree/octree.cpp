@@ -408,7 +408,8 @@ void Octree::begin_tick(int64_t tick, double clock) {
   if (!lazy_) throw Error("Octree::begin_tick: the tree is not lazy (enable_lazy)");
   const int64_t nn = int64_t(nodes_.size());
   // Rounding: a point's position is a sum of drift increments, the clock a difference of
-  // integrals; the widening gets a relative and an absolute margin far above both.
+  // integrals (comoving: of a cumulative table whose differences over one step keep ~1e-9 of
+  // their value); the widening gets a relative and an absolute margin far above both.
   double scale = 0;
   if (nn > 0)
     for (int k = 0; k < 3; ++k) scale = std::max({scale, std::abs(nodes_[0].lo[k]), std::abs(nodes_[0].hi[k])});
@@ -421,7 +422,7 @@ void Octree::begin_tick(int64_t tick, double clock) {
     Node& q = nd[a];
     if (q.child >= 0) continue;
     if (leaf_tick_[std::size_t(a)].load(std::memory_order_relaxed) == tick_) reference_leaf(int32_t(a));
-    const double dD = std::max(0.0, clock - ref_clock_[std::size_t(a)]) * (1 + 1e-9);
+    const double dD = std::max(0.0, clock - ref_clock_[std::size_t(a)]) * (1 + 1e-6);
     const LeafMotion& mo = motion_[std::size_t(a)];
     const Vec3 &lo = ref_lo_[std::size_t(a)], &hi = ref_hi_[std::size_t(a)];
     for (int k = 0; k < 3; ++k) {
