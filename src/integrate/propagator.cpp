@@ -131,6 +131,9 @@ void Simulation::maybe_reorder() {
   // consecutive targets lost their coherence and every list needed a full sort (1.8x the list
   // time of a run in Morton order, 2.3-2.8x per search; docs/BENCHMARKS.md, session 18). last_reorder_step_ goes into snapshots for restarts.
   if (step_ - last_reorder_step_ < 64 || ti_current_ >= timeline_.ti_end) return;
+  // Not a synchronisation point unless every particle was active (stars formed this step,
+  // with source terms, start a step too: the scan decides then).
+  if (!sources_ && active_all_.size() != p_.size()) return;
   for (std::size_t i = 0; i < p_.size(); ++i)
     if (p_.ti_begin[i] != ti_current_) return;
   predict_all_gas();  // (a no-op at a synchronisation point: everyone was just updated)
