@@ -314,6 +314,12 @@ void Simulation::start_from_ics(InitialConditions ics) {
                      ? fmt::format(", theta_accept {}", gp_.tree.theta_accept)
                      : std::string(),
                  gp_.tree.quadrupole ? "quadrupole" : "monopole");
+  log_->info("drift on demand (integrator.drift_on_demand): {}",
+             drift_positions_on_demand_ ? "positions and h of the gas, through the gas tree's searches"
+             : drift_on_demand_         ? "h of the gas (every position is drifted each step: self-gravity)"
+             : !ip_.drift_on_demand     ? "off"
+             : sources_                 ? "off (source terms: every particle is drifted each step)"
+                                        : "off (no gas)");
   log_->info("timeline: t = {} .. {}, dt_max = {:.6g}, {} bins", timeline_.t_begin, t_end,
                timeline_.dt_max, timeline_.max_bins);
   maybe_outputs(true);  // the row at the start (and the snapshot, if due)
