@@ -556,6 +556,9 @@ TEST(Octree, LazyDriftFindsTheSetsOfTheDriftedPositions) {
           ASSERT_EQ(got, brute_sym(at, b, at.at(i), r_at[i], r_at));
         }
       }
+      // A refit or a full radius reset over points at different ticks would understate the bounds.
+      EXPECT_THROW(t.refit(), isph::Error);
+      EXPECT_THROW(t.set_radii(r.data()), isph::Error);
       // Most drifts were of points near the active ones, not of every point at every tick.
       EXPECT_LT(double(drifted), 0.5 * 25.0 * double(n)) << "rebuilds " << rebuilds;
       EXPECT_GT(drifted, active_updates / 4);

@@ -312,12 +312,16 @@ void Octree::refit_radii() {
 }
 
 void Octree::refit() {
+  // A tree that drifts on demand holds points at different ticks: its bounds come from
+  // begin_tick, and a refit over the stale points would understate them.
+  if (lazy_) throw Error("Octree::refit: the tree drifts on demand (begin_tick; rebuild to refit)");
   copy_to_tree_order();
   if (!nodes_.empty()) refit_bounds();
   if (r_ != nullptr) refit_radii();
 }
 
 void Octree::set_radii(const double* r) {
+  if (lazy_) throw Error("Octree::set_radii: the tree drifts on demand (update_radii for changed points)");
   r_ = r;
   refit_radii();
 }
