@@ -4,6 +4,11 @@ set -euo pipefail
 BUILD=${1:-build}
 echo "== Sedov full steps (ISPH and standard, 1 and 2 threads)"
 "$BUILD/bench/bench_sedov_step" 96 4
+# Individual steps against full steps (the 1.5x target), with and without drift on demand, one
+# after the other (docs/BENCHMARKS.md, session 19).
+echo "== Sedov individual steps: drift on demand, then every particle drifted"
+"$BUILD/bench/bench_sedov_step" indiv 48 0.01 2
+"$BUILD/bench/bench_sedov_step" indiv 48 0.01 2 integrator.drift_on_demand=false
 for b in bench_tree bench_hydro bench_analysis_spectrum bench_filters; do
   [ -x "$BUILD/bench/$b" ] && { echo "== $b"; "$BUILD/bench/$b" --benchmark_min_time=0.2 || true; }
 done
