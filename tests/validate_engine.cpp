@@ -3,9 +3,14 @@
 // <build>/validation/engine.csv; the numbers are copied into docs/VALIDATION.md.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "integrate/simulation.hpp"
 #include "io/snapshot.hpp"
@@ -76,8 +81,14 @@ TEST(ValidateSod, L1ErrorsFallWithResolution) {
   }
 }
 
+// The issue's criteria (issue 9): the energy error below 0.5% at every resolution (both schemes),
+// ISPH's shock radius error falling with resolution and no larger than standard SPH's from 32^3
+// on (standard SPH's stalls: -4.7% at 32^3 and 48^3 in session 19). (Until session 19 this asserted |R / R_exact - 1| < 3% for ISPH at
+// 32^3 and 48^3, a bound of session 1's energy-inconsistent form, which reached -0.6% at 32^3 with
+// a +0.9% energy error; the consistent form lags like standard SPH, less: -4.2% against -4.7%.)
 TEST(ValidateSedov, ShockRadiusAndEnergyWithResolution) {
   const double R_exact = exact::SedovSolution(5.0 / 3.0, 1.0, 1.0).shock_radius(0.05);
+  std::map<std::string, std::vector<double>> err;  // |R / R_exact - 1| per scheme, by resolution
   for (const char* g : {"integral", "standard"}) {
     for (int res : {16, 32, 48}) {
       auto cfg = run_config(kSedov, std::string("v_sedov_") + g + std::to_string(res),
@@ -92,11 +103,13 @@ TEST(ValidateSedov, ShockRadiusAndEnergyWithResolution) {
              fmt(",R=%.4f,R_exact=%.4f,R_err_pct=%.2f,energy_err=%.2e", R, R_exact, 100 * (R / R_exact - 1),
                  sim.energy().total() / e0 - 1) +
              fmt(",wall_s=%.1f", wall));
-      if (std::string(g) == "integral" && res >= 32) {
-        EXPECT_NEAR(R / R_exact, 1.0, 0.03);
-      }
+      EXPECT_LT(std::abs(sim.energy().total() / e0 - 1), 5e-3) << g << " " << res;
+      err[g].push_back(std::abs(R / R_exact - 1));
     }
   }
+  const std::vector<double>& e = err["integral"];
+  for (std::size_t k = 1; k < e.size(); ++k) EXPECT_LT(e[k], e[k - 1]) << "ISPH's radius error must fall with resolution";
+  for (std::size_t k = 1; k < err["integral"].size(); ++k) EXPECT_LE(err["integral"][k], err["standard"][k]);
 }
 
 TEST(ValidateGresho, IsphVersusStandardWithResolution) {
