@@ -180,8 +180,8 @@ softening_length = 0.02
 
 // Drift on demand with self-gravity (integrator.drift_on_demand): every position is drifted each
 // step (the gravity tree reads them all), h as the gas tree's searches reach it. Against the
-// drift of every h at every step: the same Evrard collapse to rounding (individual steps; the
-// collapse compresses h by ~4 by t = 0.8).
+// drift of every h at every step: the same Evrard collapse to rounding (individual steps, to
+// t = 0.8: into the collapse).
 TEST(GravityEngine, DriftOnDemandOfTheGasMatchesTheFullDrift) {
   auto run = [](bool on) {
     auto cfg = run_config(R"(
