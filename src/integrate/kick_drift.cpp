@@ -65,8 +65,6 @@ int64_t Simulation::drift_to_next() {
   const double tnext = static_cast<double>(ti_next);
   const double dt = drift_factor(static_cast<double>(ti_current_), tnext);  // dt, or int dt / a^2 (comoving)
   const std::size_t ng = p_.n_gas();
-  auto& g = p_.gas;
-  const double h_max = hydro::max_smoothing_length(p_.box, hp_);
   if (ti_pred_.size() != ng) ti_pred_.assign(ng, ti_current_);
   // Positions of everyone, and h of the gas (the neighbour searches need every h: symmetric
   // lists, eq. 9); the rest of the gas state is predicted on demand (predict_gas), so a step with
@@ -76,27 +74,32 @@ int64_t Simulation::drift_to_next() {
   if (drift_on_demand_) {
     const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(p_.size());
 #pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      p_.x[i] = p_.box.wrap(p_.x[i] + p_.vx[i] * dt, 0);
-      p_.y[i] = p_.box.wrap(p_.y[i] + p_.vy[i] * dt, 1);
-      p_.z[i] = p_.box.wrap(p_.z[i] + p_.vz[i] * dt, 2);
-    }
+    for (std::ptrdiff_t i = 0; i < n; ++i) drift_position(static_cast<std::size_t>(i), dt);
     ti_current_ = ti_next;
     return ti_next;
   }
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < p_.size(); ++i) {
-    p_.x[i] = p_.box.wrap(p_.x[i] + p_.vx[i] * dt, 0);
-    p_.y[i] = p_.box.wrap(p_.y[i] + p_.vy[i] * dt, 1);
-    p_.z[i] = p_.box.wrap(p_.z[i] + p_.vz[i] * dt, 2);
-    if (i >= ng) continue;
-    // h follows the continuity equation until recomputed: d ln h/dt = div v / 3 (comoving:
-    // div_x w = a^2 (div v - 3H) held since the particle's last force evaluation).
-    const double div = comoving_divergence(g.div_v[i], p_.ti_begin[i]);
-    g.h[i] = std::min(h_max, g.h[i] * std::exp(div * dt / 3.0));
+    drift_position(i, dt);
+    if (i < ng) drift_h(i, dt);
   }
   ti_current_ = ti_next;
   return ti_next;
+}
+
+void Simulation::drift_position(std::size_t i, double dt) {
+  // x with the half-kicked v (comoving: w over dt = int dt / a^2).
+  p_.x[i] = p_.box.wrap(p_.x[i] + p_.vx[i] * dt, 0);
+  p_.y[i] = p_.box.wrap(p_.y[i] + p_.vy[i] * dt, 1);
+  p_.z[i] = p_.box.wrap(p_.z[i] + p_.vz[i] * dt, 2);
+}
+
+void Simulation::drift_h(std::size_t i, double dt) {
+  // h follows the continuity equation until recomputed: d ln h/dt = div v / 3 (comoving:
+  // div_x w = a^2 (div v - 3H) held since the particle's last force evaluation).
+  auto& g = p_.gas;
+  const double div = comoving_divergence(g.div_v[i], p_.ti_begin[i]);
+  g.h[i] = std::min(drift_h_max_, g.h[i] * std::exp(div * dt / 3.0));
 }
 
 void Simulation::choose_drift() {
@@ -112,23 +115,16 @@ void Simulation::choose_drift() {
 }
 
 void Simulation::drift_particle(std::size_t i, int64_t ti) {
-  // The same drift as drift_to_next's, over the particle's own interval since its last one: x
-  // with the half-kicked v, h with the div v of its last force evaluation (d ln h/dt = div v / 3).
+  // The same drift as drift_to_next's, over the particle's own interval since its last one.
   // The interval never holds a kick: velocities change only at the particle's step boundaries
   // and in the limiter's wake-up, where it is active or in an active particle's list (drifted).
   // (Gas only: drift_on_demand_ drifts the gas tree's points.)
   const int64_t t0 = ti_drift_[i];
   if (t0 == ti) return;
   const double dt = drift_factor(static_cast<double>(t0), static_cast<double>(ti));
-  if (drift_positions_on_demand_) {
-    p_.x[i] = p_.box.wrap(p_.x[i] + p_.vx[i] * dt, 0);
-    p_.y[i] = p_.box.wrap(p_.y[i] + p_.vy[i] * dt, 1);
-    p_.z[i] = p_.box.wrap(p_.z[i] + p_.vz[i] * dt, 2);
-  }
-  auto& g = p_.gas;
-  const double div = comoving_divergence(g.div_v[i], p_.ti_begin[i]);
-  g.h[i] = std::min(drift_h_max_, g.h[i] * std::exp(div * dt / 3.0));
-  if (i < radii_.size()) radii_[i] = zeta_ * g.h[i];  // the gas tree's search radius of i
+  if (drift_positions_on_demand_) drift_position(i, dt);
+  drift_h(i, dt);
+  if (i < radii_.size()) radii_[i] = zeta_ * p_.gas.h[i];  // the gas tree's search radius of i
   ti_drift_[i] = ti;
 }
 

@@ -121,6 +121,8 @@ class Simulation {
   // Drift on demand (drift_on_demand_): particle i's position and h (and radii_) from its own
   // last drift to tick ti; all particles to now (snapshots, energy rows, rebuilds, reorders).
   void drift_particle(std::size_t i, int64_t ti);
+  void drift_position(std::size_t i, double dt);  // x over the drift factor dt
+  void drift_h(std::size_t i, double dt);         // h of gas particle i over it
   void drift_all();
   void choose_drift();  // drift_on_demand_ from the configuration and the run's physics
   void build_gas_tree();

@@ -261,20 +261,31 @@ void Octree::refit_bounds() {
     wrapped = wrapped || hx - lx > hl_[0] || hy - ly > hl_[1] || hz - lz > hl_[2];
   }
   leaf_extent_ = wrapped ? std::numeric_limits<double>::infinity() : ext;
+  internal_from_children(true, false);
+}
+
+void Octree::internal_from_children(bool boxes, bool radii) {
   // Children have larger indices than their parent: a reverse sweep is bottom-up.
-  for (int64_t a = nn - 1; a >= 0; --a) {
+  Node* nd = nodes_.data();
+  for (int64_t a = int64_t(nodes_.size()) - 1; a >= 0; --a) {
     Node& q = nd[a];
     if (q.child < 0) continue;
-    Vec3 lo = nd[q.child].lo, hi = nd[q.child].hi;
-    for (int32_t c = 1; c < q.n_children; ++c) {
-      const Node& ch = nd[q.child + c];
-      for (int k = 0; k < 3; ++k) {
-        lo[k] = std::min(lo[k], ch.lo[k]);
-        hi[k] = std::max(hi[k], ch.hi[k]);
-      }
+    const Node* ch = nd + q.child;
+    if (boxes) {
+      Vec3 lo = ch[0].lo, hi = ch[0].hi;
+      for (int32_t c = 1; c < q.n_children; ++c)
+        for (int k = 0; k < 3; ++k) {
+          lo[k] = std::min(lo[k], ch[c].lo[k]);
+          hi[k] = std::max(hi[k], ch[c].hi[k]);
+        }
+      q.lo = lo;
+      q.hi = hi;
     }
-    q.lo = lo;
-    q.hi = hi;
+    if (radii) {
+      double m = ch[0].r_max;
+      for (int32_t c = 1; c < q.n_children; ++c) m = std::max(m, ch[c].r_max);
+      q.r_max = m;
+    }
   }
 }
 
@@ -302,13 +313,7 @@ void Octree::refit_radii() {
     for (uint32_t k = q.first + 1; k < q.first + q.count; ++k) m = std::max(m, pr_[k]);
     q.r_max = m;
   }
-  for (int64_t a = nn - 1; a >= 0; --a) {
-    Node& q = nd[a];
-    if (q.child < 0) continue;
-    double m = nd[q.child].r_max;
-    for (int32_t c = 1; c < q.n_children; ++c) m = std::max(m, nd[q.child + c].r_max);
-    q.r_max = m;
-  }
+  internal_from_children(false, true);
 }
 
 void Octree::refit() {
@@ -441,29 +446,7 @@ void Octree::begin_tick(int64_t tick, double clock) {
   leaf_extent_ = wrapped ? std::numeric_limits<double>::infinity() : ext;
   tick_ = tick;
   clock_ = clock;
-  widen_nodes();
-}
-
-void Octree::widen_nodes() {
-  // Children have larger indices than their parent: a reverse sweep is bottom-up.
-  Node* nd = nodes_.data();
-  for (int64_t a = int64_t(nodes_.size()) - 1; a >= 0; --a) {
-    Node& q = nd[a];
-    if (q.child < 0) continue;
-    Vec3 lo = nd[q.child].lo, hi = nd[q.child].hi;
-    double r = nd[q.child].r_max;
-    for (int32_t c = 1; c < q.n_children; ++c) {
-      const Node& ch = nd[q.child + c];
-      for (int k = 0; k < 3; ++k) {
-        lo[k] = std::min(lo[k], ch.lo[k]);
-        hi[k] = std::max(hi[k], ch.hi[k]);
-      }
-      r = std::max(r, ch.r_max);
-    }
-    q.lo = lo;
-    q.hi = hi;
-    q.r_max = r;
-  }
+  internal_from_children(true, true);
 }
 
 void Octree::update_radii(std::span<const uint32_t> points) {
@@ -480,8 +463,7 @@ void Octree::update_radii(std::span<const uint32_t> points) {
     Node& leaf = nd[leaf_of_slot_[s]];
     leaf.r_max = std::max(leaf.r_max, r_[i]);
   }
-  // The internal nodes' r_max (and their boxes, unchanged) from the leaves.
-  widen_nodes();
+  internal_from_children(false, true);  // the internal nodes' r_max from the leaves
 }
 
 namespace {

@@ -161,7 +161,8 @@ class Octree {
   static constexpr int64_t kBusy = std::numeric_limits<int64_t>::min();
   void bring_up_to_date(int32_t node) const;
   void reference_leaf(int32_t node);
-  void widen_nodes();
+  // The internal nodes' boxes and / or r_max from their children's (a bottom-up sweep).
+  void internal_from_children(bool boxes, bool radii);
 
   void copy_to_tree_order();
   void refit_bounds();
