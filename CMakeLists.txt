@@ -15,11 +15,13 @@ if(CCACHE_PROGRAM)
 endif()
 
 # x86-64-v3 (AVX2 + FMA) is portable across the machines this project runs on;
-# ISPH_NATIVE=ON tunes for the build host instead.
-option(ISPH_NATIVE "Compile with -march=native" OFF)
+# ISPH_NATIVE=ON tunes for the build host instead, with 256-bit vectors: on this project's AMD
+# EPYC (AVX-512) 512-bit vectors made the full hydro step slower than x86-64-v3, 256-bit ones
+# (with AVX-512's 32 registers) 5% faster (docs/BENCHMARKS.md, session 21).
+option(ISPH_NATIVE "Compile with -march=native -mprefer-vector-width=256" OFF)
 option(ISPH_OPT_REPORT "Print the compiler's vectorisation report for hot loops" OFF)
 if(ISPH_NATIVE)
-  set(ISPH_ARCH_FLAGS -march=native)
+  set(ISPH_ARCH_FLAGS -march=native -mprefer-vector-width=256)
 else()
   set(ISPH_ARCH_FLAGS -march=x86-64-v3)
 endif()

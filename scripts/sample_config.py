@@ -28,6 +28,9 @@ _RADIATIVE = ["cooling.enabled=true", "star_formation.enabled=true", "feedback.e
 PHYSICS = {
     "adiabatic": ["hydro.gradients=integral"],
     "adiabatic_std": ["hydro.gradients=standard"],
+    # The per-particle alpha^C of Price (2008) / Valdarnini (2012) (hydro.conduction_switch) instead
+    # of the constant one: the entropy profiles of the two (docs/VALIDATION.md, session 21).
+    "adiabatic_acswitch": ["hydro.gradients=integral", "hydro.conduction_switch=price2008"],
     "radiative": ["hydro.gradients=integral"] + _RADIATIVE,
     "radiative_std": ["hydro.gradients=standard"] + _RADIATIVE,
 }
@@ -83,7 +86,7 @@ SCHEMA = {
         "theta": (_num, 0.5, (0.1, 1.5), "Barnes-Hut opening angle"),
         "max_snapshots": (int, 12, (2, 1000), "most snapshots a zoom run may write to hit all epochs"),
     },
-    "physics": ([str], ["adiabatic"], None, "physics variants: adiabatic, adiabatic_std, radiative, radiative_std"),
+    "physics": ([str], ["adiabatic"], None, "physics variants: adiabatic, adiabatic_std, adiabatic_acswitch, radiative, radiative_std"),
     "epochs": ([_num], [0.0, 0.12], (0.0, 20.0), "analysis redshifts (0 required)"),
     "analysis": {
         "grid": (int, 128, (8, 2048), "spectrum grid N_g (even)"),

@@ -34,7 +34,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import sample_config  # noqa: E402
 from sample_ensemble import read_ensemble  # noqa: E402
 
-COL = {"adiabatic": "C0", "adiabatic_std": "C2", "radiative": "C3", "radiative_std": "C4"}
+COL = {"adiabatic": "C0", "adiabatic_std": "C2", "adiabatic_acswitch": "C5", "radiative": "C3", "radiative_std": "C4"}
 SUBS = ("RX", "PT")
 
 

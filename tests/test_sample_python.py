@@ -176,6 +176,11 @@ c_rad = sc.validate(mod(["physics"], ["adiabatic", "radiative", "radiative_std"]
 check(c_rad["physics"] == ["adiabatic", "radiative", "radiative_std"] and
       "cooling.enabled=true" in sc.PHYSICS["radiative"] and "hydro.gradients=standard" in sc.PHYSICS["radiative_std"],
       "validator: the radiative variants (cooling + SF + feedback) are accepted")
+c_ac = sc.load(os.path.join(sc.REPO, "examples", "sample_conduction.yaml"))
+check(c_ac["physics"] == ["adiabatic", "adiabatic_acswitch"] and not c_ac["coolcore"]["enabled"] and
+      "hydro.conduction_switch=price2008" in sc.PHYSICS["adiabatic_acswitch"] and
+      not any("conduction_switch" in s for s in sc.PHYSICS["adiabatic"]),
+      "examples/sample_conduction.yaml: the constant and the switched alpha^C, no cool-core stage")
 raises(lambda: sc.validate(mod(["physics"], ["mhd"])), sc.SampleConfigError, "physics: 'mhd' is not one of", "unknown physics")
 raises(lambda: sc.validate(mod(["epochs"], [0.12])), sc.SampleConfigError, "epochs: must contain 0", "epochs without 0")
 raises(lambda: sc.validate(mod(["selection"], {"rule": "random"})), sc.SampleConfigError, "selection.rule", "bad rule")
