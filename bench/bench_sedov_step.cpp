@@ -37,9 +37,14 @@ double cpu_seconds() {
 }
 }  // namespace
 
-// Runs the Sedov blast; returns (CPU seconds of run(), gas updates = density solves in run()).
-// ics_file empty: the built-in glass; else the ICs file (the developed blast), run for max_steps.
-std::pair<double, double> sedov_run(int res, int threads, bool global, const std::string& t_end,
+// CPU seconds of run(), gas updates (density solves in run()) and force-pass pairs (list
+// entries of the updated particles: the work per update the flow itself sets).
+struct RunCost {
+  double cpu, updates, force_pairs;
+};
+// Runs the Sedov blast. ics_file empty: the built-in glass; else the ICs file (the developed
+// blast), run for max_steps.
+RunCost sedov_run(int res, int threads, bool global, const std::string& t_end,
                                     int max_steps, std::size_t& n_gas, int64_t& steps,
                                     const std::string& ics_file = "", const std::string& out_dir = "out/bench_sedov",
                                     const std::string& hydro_extra = "") {
@@ -63,7 +68,7 @@ std::pair<double, double> sedov_run(int res, int threads, bool global, const std
   integrate::RunOptions opt;
   opt.quiet = true;
   integrate::Simulation sim(std::move(cfg), opt);
-  const std::size_t u0 = sim.hydro_stats().density_particles;
+  const std::size_t u0 = sim.hydro_stats().density_particles, f0 = sim.hydro_stats().pairs_forces;
   const double c0 = cpu_seconds();
   steps = sim.run();
   const double cpu = cpu_seconds() - c0;
@@ -75,7 +80,7 @@ std::pair<double, double> sedov_run(int res, int threads, bool global, const std
     if (sim.step_criteria()[c] > 0)
       std::printf(" %s %llu;", integrate::Simulation::step_criterion_name(c), (unsigned long long)sim.step_criteria()[c]);
   std::printf(" (woken %llu)\n", (unsigned long long)sim.woken_steps());
-  return {cpu, double(sim.hydro_stats().density_particles - u0)};
+  return {cpu, double(sim.hydro_stats().density_particles - u0), double(sim.hydro_stats().pairs_forces - f0)};
 }
 
 int indiv(int argc, char** argv) {
@@ -88,13 +93,13 @@ int indiv(int argc, char** argv) {
   // 6 full steps each (3 until session 14: the ratio to the developed blast varied 1.48-1.74
   // between runs of the same binary, from the full steps' scatter).
   constexpr int kFull = 6;
-  const auto [cf, uf] = sedov_run(res, threads, true, "1.0", kFull, ng, sf, "", "out/bench_sedov", extra);
-  const auto [ci, ui] = sedov_run(res, threads, false, t_end, 0, ng, si, "", "out/bench_sedov", extra);
+  const auto [cf, uf, pf] = sedov_run(res, threads, true, "1.0", kFull, ng, sf, "", "out/bench_sedov", extra);
+  const auto [ci, ui, pi] = sedov_run(res, threads, false, t_end, 0, ng, si, "", "out/bench_sedov", extra);
   // The individual run's final snapshot (written at t_end into out/bench_sedov) as the ICs of
   // full steps on the developed blast; its t_end lies past the ICs' time, so max_steps ends it.
   int64_t sd = 0;
   std::size_t ngd = 0;
-  const auto [cd, ud] = sedov_run(res, threads, true, "1.0", kFull, ngd, sd, "out/bench_sedov/snapshot_000.hdf5",
+  const auto [cd, ud, pd] = sedov_run(res, threads, true, "1.0", kFull, ngd, sd, "out/bench_sedov/snapshot_000.hdf5",
                                   "out/bench_sedov_developed", extra);
   const double full = 1e6 * cf / uf, act = 1e6 * ci / ui, dev = 1e6 * cd / ud;
   std::printf("N %zu threads %d: full step %.3f cpu us/particle at the start, %.3f on the developed blast; "
@@ -102,6 +107,13 @@ int indiv(int argc, char** argv) {
               "%.1f cpu ms/step; ratio %.2f to the start's full step, %.2f to the developed blast's\n",
               ng, threads, full, dev, t_end.c_str(), (long long)si, ui, ui / double(ng), ui / double(si), act,
               1e3 * ci / double(si), act / full, act / dev);
+  // The active particles of individual steps are the shocked ones, whose symmetric lists are
+  // longer than the blast's average: the same ratios per force-pass pair separate that from
+  // the per-step overhead.
+  std::printf("force-pass pairs per update: %.1f start, %.1f individual, %.1f developed blast; cpu ns per pair: "
+              "%.1f / %.1f / %.1f; ratio per pair %.2f to the start, %.2f to the developed blast\n",
+              pf / uf, pi / ui, pd / ud, 1e9 * cf / pf, 1e9 * ci / pi, 1e9 * cd / pd, (ci / pi) / (cf / pf),
+              (ci / pi) / (cd / pd));
   return 0;
 }
 
