@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "eos/eos.hpp"
 #include "hydro/gradients/integral.hpp"
 #include "hydro/gradients/standard.hpp"
 #include "hydro/dispatch.hpp"
@@ -248,7 +249,7 @@ void force_loop(Particles& p, const tree::NeighbourList& nl, std::span<const uin
       // The switch's source S_i = h |lap u| / sqrt(u), physical (Price 2008; hydro.hpp): comoving,
       // u = P_c / ((gamma - 1) rho_c) is a^(3 gamma - 3) times the physical one and lengths are
       // comoving, so S = a^-1 a^((3 - 3 gamma) / 2) h |lap_x u| / sqrt(u).
-      const double ui = g.pressure[i] / (rho * (gamma - 1.0));
+      const double ui = eos::IdealGas{gamma}.u_from_pressure(g.pressure[i], rho);
       g.alpha_c_source[i] = ui > 0 ? s_fac * g.h[i] * std::abs(2.0 * o.lap_u) / std::sqrt(ui) : 0.0;
     }
     // eq. (21). With hydro.isph_momentum = *_entropy_corrected the entropy also receives the difference between
